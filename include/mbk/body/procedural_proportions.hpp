@@ -31,9 +31,11 @@
 // - Spinal joint heights (L5/S1, T12/L1, C7/T1, C0/C1) are placed from surface landmarks
 //   (iliac crest about 0.60 H, cervicale about 0.86 H, tragion about 0.925 H) and typical
 //   vertebral-body offsets; they are the least certain numbers here (about +-0.01 H).
-// - `adiposity` (girth growth per unit of the procedural body's girth parameter) is a modelling
-//   choice, not a published table: fat mass is deposited mostly on the trunk (waist > hips >
-//   chest) and least on the distal limbs, head and feet.
+// - `adiposity` (girth growth per unit of the procedural body's girth parameter g: a girth is
+//   multiplied by 1 + adiposity x g) is a modelling choice, not a published table: 1 for the
+//   waist, so that g is the relative change of the waist girth, and less elsewhere, since fat is
+//   deposited mostly on the trunk (waist > hips > chest) and least on the distal limbs, head and
+//   feet.
 
 #include <array>
 #include <cmath>
@@ -177,13 +179,13 @@ struct trunk_section_def {
 // Bottom to top. Buttock, waist (at the omphalion), chest and neck girths and heights: ANSUR II.
 // The axilla level closes the armpits; the neck base is the trunk's top edge around the neck.
 inline constexpr std::array<trunk_section_def, 7> trunk_sections{{
-    {"buttock", {0.480, 0.490}, {0.618, 0.583}, {1.45, 1.35}, -0.010, 1.10},
-    {"waist", {0.606, 0.600}, {0.503, 0.536}, {1.30, 1.25}, 0.000, 1.50},
-    {"lower_chest", {0.665, 0.665}, {0.520, 0.560}, {1.30, 1.30}, 0.000, 1.25},
-    {"chest", {0.720, 0.720}, {0.562, 0.603}, {1.30, 1.35}, 0.000, 1.00},
-    {"axilla", {0.760, 0.760}, {0.540, 0.590}, {1.40, 1.45}, -0.010, 0.90},
-    {"neck", {0.855, 0.855}, {0.203, 0.227}, {1.10, 1.10}, -0.005, 0.70},
-    {"head", {0.955, 0.955}, {0.336, 0.327}, {0.80, 0.78}, 0.005, 0.05},
+    {"buttock", {0.480, 0.490}, {0.618, 0.583}, {1.45, 1.35}, -0.010, 0.80},
+    {"waist", {0.606, 0.600}, {0.503, 0.536}, {1.30, 1.25}, 0.000, 1.00},
+    {"lower_chest", {0.665, 0.665}, {0.520, 0.560}, {1.30, 1.30}, 0.000, 0.85},
+    {"chest", {0.720, 0.720}, {0.562, 0.603}, {1.30, 1.35}, 0.000, 0.70},
+    {"axilla", {0.760, 0.760}, {0.540, 0.590}, {1.40, 1.45}, -0.010, 0.60},
+    {"neck", {0.855, 0.855}, {0.203, 0.227}, {1.10, 1.10}, -0.005, 0.50},
+    {"head", {0.955, 0.955}, {0.336, 0.327}, {0.80, 0.78}, 0.005, 0.03},
 }};
 
 /// A cross-section of a limb segment, perpendicular to the segment axis.
@@ -201,15 +203,15 @@ struct limb_section_def {
 // II. Knee and elbow girths are interpolated between their neighbours. Hand: ANSUR II hand
 // breadth 0.051 H (men) / 0.049 H (women) across a palm about 0.017 H thick.
 inline constexpr std::array<limb_section_def, 9> limb_sections{{
-    {"thigh", index(joint::hip_r), 0.33, {0.381, 0.354}, {1.00, 1.00}, 1.10},
-    {"knee", index(joint::knee_r), 0.00, {0.225, 0.215}, {1.00, 1.00}, 0.50},
-    {"calf", index(joint::knee_r), 0.34, {0.225, 0.223}, {1.00, 1.00}, 0.60},
-    {"ankle", index(joint::knee_r), 0.91, {0.132, 0.132}, {1.10, 1.10}, 0.20},
-    {"upper_arm", index(joint::shoulder_r), 0.40, {0.167, 0.185}, {1.00, 1.00}, 1.10},
-    {"elbow", index(joint::elbow_r), 0.00, {0.150, 0.160}, {1.05, 1.05}, 0.50},
-    {"forearm", index(joint::elbow_r), 0.25, {0.149, 0.165}, {1.15, 1.15}, 0.60},
-    {"wrist", index(joint::elbow_r), 1.00, {0.093, 0.100}, {1.40, 1.40}, 0.25},
-    {"palm", index(joint::wrist_r), 0.45, {0.118, 0.124}, {2.90, 3.00}, 0.20},
+    {"thigh", index(joint::hip_r), 0.33, {0.381, 0.354}, {1.00, 1.00}, 0.80},
+    {"knee", index(joint::knee_r), 0.00, {0.225, 0.215}, {1.00, 1.00}, 0.35},
+    {"calf", index(joint::knee_r), 0.34, {0.225, 0.223}, {1.00, 1.00}, 0.45},
+    {"ankle", index(joint::knee_r), 0.91, {0.132, 0.132}, {1.10, 1.10}, 0.15},
+    {"upper_arm", index(joint::shoulder_r), 0.40, {0.167, 0.185}, {1.00, 1.00}, 0.80},
+    {"elbow", index(joint::elbow_r), 0.00, {0.150, 0.160}, {1.05, 1.05}, 0.35},
+    {"forearm", index(joint::elbow_r), 0.25, {0.149, 0.165}, {1.15, 1.15}, 0.45},
+    {"wrist", index(joint::elbow_r), 1.00, {0.093, 0.100}, {1.40, 1.40}, 0.17},
+    {"palm", index(joint::wrist_r), 0.45, {0.118, 0.124}, {2.90, 3.00}, 0.15},
 }};
 
 /// Foot breadth and length / H (Drillis & Contini); the foot takes no girth parameter.
