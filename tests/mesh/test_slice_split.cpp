@@ -408,3 +408,35 @@ TEST_CASE("cutting a torus through its equator caps the annulus: parts closed, o
   }
   CHECK_THAT(total, WithinRel(signed_volume(m.vertices, m.faces), 1e-12));
 }
+
+TEST_CASE("cut_in_place on a face subset: a local cut, the rest of the mesh untouched", "[mesh][split]") {
+  // Two legs; the subset holds the faces of the second one, so the plane cuts only it even
+  // without a selection point, and the first leg's faces keep their indices and contents.
+  const auto a = make_cylinder(0.1, 1.0, 32, 4);
+  const auto b = test::transformed(make_cylinder(0.07, 1.0, 32, 4), Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.3, 0, 0));
+  auto m = test::merged(a, b);
+  const auto original = m;
+  std::vector<index_t> subset;
+  for (index_t f = a.face_count(); f < m.face_count(); ++f) subset.push_back(f);
+  plane_section<double> section;
+  const plane<double> pl({0, 0, 0.6}, {0, 0, 1});
+  REQUIRE(cut_in_place(m, pl, cut_selection<double>::all(), section, subset) == mesh_status::ok);
+  for (index_t f = 0; f < a.face_count(); ++f) CHECK(m.faces[static_cast<std::size_t>(f)] == original.faces[static_cast<std::size_t>(f)]);
+  for (index_t v = 0; v < original.vertex_count(); ++v) CHECK(m.vertices[static_cast<std::size_t>(v)] == original.vertices[static_cast<std::size_t>(v)]);
+  REQUIRE(check_closed_manifold(m.faces, m.vertex_count()).ok());
+  const auto comp = connected_components(m.faces, m.vertex_count());
+  REQUIRE(comp.count == 3);
+  // Vertex labels agree with face labels; the first leg is one part, the second two.
+  for (index_t f = 0; f < m.face_count(); ++f)
+    for (index_t v : m.faces[static_cast<std::size_t>(f)])
+      CHECK(comp.vertex_component[static_cast<std::size_t>(v)] == comp.face_component[static_cast<std::size_t>(f)]);
+  const auto props = mass_properties_by_label(m.vertices, m.faces, comp.face_component, comp.count);
+  CHECK_THAT(props[0].volume, WithinRel(test::regular_prism(0.1, 1.0, 32).volume, 1e-12));
+  CHECK_THAT(props[1].volume + props[2].volume, WithinRel(test::regular_prism(0.07, 1.0, 32).volume, 1e-12));
+  CHECK_THAT(std::max(props[1].volume, props[2].volume) / std::min(props[1].volume, props[2].volume), WithinRel(1.5, 1e-12));
+  // A plane that misses the subset cuts nothing.
+  const auto faces_before = m.faces.size();
+  CHECK(cut_in_place(m, plane<double>({0, 0, 3.0}, {0, 0, 1}), cut_selection<double>::all(), section, subset) ==
+        mesh_status::empty);
+  CHECK(m.faces.size() == faces_before);
+}

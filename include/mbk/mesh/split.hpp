@@ -82,24 +82,26 @@ struct cut_selection {
   [[nodiscard]] static cut_selection nearest_to(const Vec3<T>& point) { return {false, point}; }
 };
 
-/// The mesh cut along the selected loops of its section by the plane, closed on both sides.
-/// Original vertices keep their indices; the duplicated crossing points follow (below copy, then
-/// above copy, for each point of the cut loops). Status: open_section when a loop of the section does not close (the mesh is open
-/// there), non_manifold_edge from the section, empty when the selection designates no loop (the
-/// plane misses the mesh): the value is then the uncut mesh.
-template <PointRange Vertices, TriangleRange Faces>
-[[nodiscard]] result<triangle_mesh<point_scalar_t<Vertices>>, mesh_status> cut_by_plane(
-    const Vertices& vertices, const Faces& faces, const plane<point_scalar_t<Vertices>>& pl,
-    const cut_selection<point_scalar_t<Vertices>>& selection = {}) {
-  using T = point_scalar_t<Vertices>;
+/// Cuts `mesh` in place along the selected loops of its section by the plane and closes both
+/// sides. Original vertices keep their indices and the crossing points are appended (below
+/// copy, then above copy, for each point of the cut loops); each cut face is replaced by one of
+/// its pieces and the other pieces and the caps are appended, so the faces of the mesh that are
+/// not cut keep their indices too. `face_subset` (empty: all faces) restricts the section to
+/// those faces (e.g. the faces around one joint, so that a local cut does not scan the whole
+/// mesh); loops leaving the subset are not cut. `section` is the caller's reusable buffer and holds
+/// the section afterwards. Status: open_section when a loop of the section does not close (only
+/// with the whole mesh: with a subset, leaving it is expected), non_manifold_edge from the
+/// section, empty when the selection designates no loop (the plane misses the mesh; nothing is
+/// cut).
+template <class T>
+mesh_status cut_in_place(triangle_mesh<T>& mesh, const plane<T>& pl, const cut_selection<T>& selection,
+                         plane_section<T>& section, std::span<const index_t> face_subset = {}) {
   using S = accumulator_t<T>;
-  result<triangle_mesh<T>, mesh_status> res;
-  auto& out = res.value;
-  const index_t nv = count_of(vertices), nf = count_of(faces);
-  out.vertices.reserve(static_cast<std::size_t>(nv));
-  for (index_t v = 0; v < nv; ++v) out.vertices.push_back(point_at<S>(vertices, v).template cast<T>());
-
-  const plane_section<T> section = slice(vertices, faces, pl);
+  if (face_subset.empty()) {
+    slice(mesh.vertices, mesh.faces, pl, section);
+  } else {
+    slice(mesh.vertices, mesh.faces, pl, section, face_subset);
+  }
   const std::vector<section_region> all = section_regions(section);
   std::vector<section_region> regions;
   if (selection.all_loops) {
@@ -108,75 +110,88 @@ template <PointRange Vertices, TriangleRange Faces>
     for (const auto& r : all)
       if (std::find(r.loops.begin(), r.loops.end(), i) != r.loops.end()) regions.push_back(r);
   }
-  std::vector<index_t> loops;
-  for (const auto& r : regions) loops.insert(loops.end(), r.loops.begin(), r.loops.end());
-  if (section.status != mesh_status::ok) res.status = section.status;
-  else if (loops.empty()) res.status = mesh_status::empty;
+  mesh_status status = mesh_status::ok;
+  if (section.status == mesh_status::non_manifold_edge || (section.status != mesh_status::ok && face_subset.empty()))
+    status = section.status;
+  else if (regions.empty())
+    status = mesh_status::empty;
 
-  // For each face, the section point where its segment starts (-1: the face is not cut).
-  std::vector<index_t> segment_of(static_cast<std::size_t>(nf), -1);
-  std::vector<index_t> next_point(section.points.size(), -1);
-  // Section point k gets vertices below_copy(k) and below_copy(k) + 1 (its copy above).
+  // Section point k of a cut loop gets vertices below_copy[k] and below_copy[k] + 1 (above).
   std::vector<index_t> below_copy(section.points.size(), -1);
-  for (index_t i : loops) {
-    const auto [b, e] = section.loop_range(i);
-    for (index_t k = b; k < e; ++k) {
-      segment_of[static_cast<std::size_t>(section.faces[static_cast<std::size_t>(k)])] = k;
-      next_point[static_cast<std::size_t>(k)] = k + 1 < e ? k + 1 : b;
-      below_copy[static_cast<std::size_t>(k)] = static_cast<index_t>(out.vertices.size());
-      out.vertices.push_back(section.points[static_cast<std::size_t>(k)]);
-      out.vertices.push_back(section.points[static_cast<std::size_t>(k)]);
+  std::vector<index_t> next_point(section.points.size(), -1);
+  for (const auto& r : regions)
+    for (index_t i : r.loops) {
+      const auto [b, e] = section.loop_range(i);
+      for (index_t k = b; k < e; ++k) {
+        next_point[static_cast<std::size_t>(k)] = k + 1 < e ? k + 1 : b;
+        below_copy[static_cast<std::size_t>(k)] = mesh.vertex_count();
+        mesh.vertices.push_back(section.points[static_cast<std::size_t>(k)]);
+        mesh.vertices.push_back(section.points[static_cast<std::size_t>(k)]);
+      }
     }
-  }
 
-  out.faces.reserve(static_cast<std::size_t>(nf) + section.points.size() * 4);
   // The section's own classification of the vertices (recomputing it could round differently).
   const auto& distance = section.scratch.distance;
   auto above = [&](index_t v) { return !(distance[static_cast<std::size_t>(v)] < S(0)); };
-  for (index_t f = 0; f < nf; ++f) {
-    const auto t = triangle_at(faces, f);
-    const index_t k = segment_of[static_cast<std::size_t>(f)];
-    if (k < 0) {
-      out.faces.push_back(t);
-      continue;
-    }
-    const index_t k_next = next_point[static_cast<std::size_t>(k)];
-    // The lone vertex a (alone on its side), then b, c in the face's order.
+  for (std::size_t k = 0; k < section.points.size(); ++k) {
+    if (below_copy[k] < 0) continue;  // loop not selected
+    const index_t f = section.faces[k];
+    const auto t = mesh.faces[static_cast<std::size_t>(f)];
+    // The segment of face f runs from point k to point k_next. The lone vertex a (alone on its
+    // side), then b, c in the face's order.
+    const index_t k_next = next_point[k];
     const bool up[3] = {above(t[0]), above(t[1]), above(t[2])};
     const int lone = up[0] != up[1] ? (up[0] != up[2] ? 0 : 1) : 2;
     const index_t a = t[static_cast<std::size_t>(lone)], b = t[static_cast<std::size_t>((lone + 1) % 3)],
                   c = t[static_cast<std::size_t>((lone + 2) % 3)];
     // Edge a -> b is below -> above (the segment's end) when a is below, else its start.
     const bool a_up = up[lone];
-    const index_t ab = a_up ? k : k_next, ca = a_up ? k_next : k;
+    const index_t ab = a_up ? static_cast<index_t>(k) : k_next, ca = a_up ? k_next : static_cast<index_t>(k);
     const auto copy = [&](index_t point, bool on_above) {
       return below_copy[static_cast<std::size_t>(point)] + (on_above ? 1 : 0);
     };
-    out.faces.push_back({a, copy(ab, a_up), copy(ca, a_up)});
-    out.faces.push_back({copy(ab, !a_up), b, c});
-    out.faces.push_back({copy(ab, !a_up), c, copy(ca, !a_up)});
+    mesh.faces[static_cast<std::size_t>(f)] = {a, copy(ab, a_up), copy(ca, a_up)};
+    mesh.faces.push_back({copy(ab, !a_up), b, c});
+    mesh.faces.push_back({copy(ab, !a_up), c, copy(ca, !a_up)});
   }
 
   // Caps: the region's triangles are counter-clockwise around the normal, so they face +normal,
   // outward for the part below; the part above gets them reversed.
   const plane_basis<S> basis(pl.normal.template cast<S>());
-  std::vector<Vec2<S>> planar;
-  planar.reserve(section.points.size());
-  for (const auto& q : section.points) planar.push_back(basis.coordinates(q.template cast<S>()));
+  std::vector<Vec2<S>> planar(section.points.size());
+  std::vector<std::vector<index_t>> rings;
   for (const auto& r : regions) {
-    std::vector<std::vector<index_t>> rings;
+    rings.clear();
     for (index_t i : r.loops) {
       const auto [b, e] = section.loop_range(i);
       auto& ring = rings.emplace_back();
-      for (index_t k = b; k < e; ++k) ring.push_back(k);
+      for (index_t k = b; k < e; ++k) {
+        ring.push_back(k);
+        planar[static_cast<std::size_t>(k)] = basis.coordinates(section.points[static_cast<std::size_t>(k)].template cast<S>());
+      }
     }
     for (const auto& tri : triangulate_polygon(planar, rings)) {
       const index_t a = below_copy[static_cast<std::size_t>(tri[0])], b = below_copy[static_cast<std::size_t>(tri[1])],
                     c = below_copy[static_cast<std::size_t>(tri[2])];
-      out.faces.push_back({a, b, c});
-      out.faces.push_back({a + 1, c + 1, b + 1});
+      mesh.faces.push_back({a, b, c});
+      mesh.faces.push_back({a + 1, c + 1, b + 1});
     }
   }
+  return status;
+}
+
+/// The mesh cut along the selected loops of its section by the plane, closed on both sides: a
+/// copy of the input cut with cut_in_place (same numbering and statuses; with status empty the
+/// value is the uncut mesh).
+template <PointRange Vertices, TriangleRange Faces>
+[[nodiscard]] result<triangle_mesh<point_scalar_t<Vertices>>, mesh_status> cut_by_plane(
+    const Vertices& vertices, const Faces& faces, const plane<point_scalar_t<Vertices>>& pl,
+    const cut_selection<point_scalar_t<Vertices>>& selection = {}) {
+  using T = point_scalar_t<Vertices>;
+  result<triangle_mesh<T>, mesh_status> res;
+  res.value = to_triangle_mesh(vertices, faces);
+  plane_section<T> section;
+  res.status = cut_in_place(res.value, pl, selection, section);
   return res;
 }
 
@@ -212,18 +227,15 @@ template <PointRange Vertices, TriangleRange Faces>
 [[nodiscard]] result<std::vector<triangle_mesh<point_scalar_t<Vertices>>>, mesh_status> split_by_planes(
     const Vertices& vertices, const Faces& faces, std::span<const plane<point_scalar_t<Vertices>>> planes) {
   using T = point_scalar_t<Vertices>;
-  using S = accumulator_t<T>;
-  triangle_mesh<T> mesh;
-  for (index_t v = 0; v < count_of(vertices); ++v) mesh.vertices.push_back(point_at<S>(vertices, v).template cast<T>());
-  for (index_t f = 0; f < count_of(faces); ++f) mesh.faces.push_back(triangle_at(faces, f));
+  triangle_mesh<T> mesh = to_triangle_mesh(vertices, faces);
   result<std::vector<triangle_mesh<T>>, mesh_status> res;
+  plane_section<T> section;
   for (const auto& pl : planes) {
-    auto cut = cut_by_plane(mesh.vertices, mesh.faces, pl);
-    if (!cut.ok() && cut.status != mesh_status::empty) {
-      res.status = cut.status;
+    const mesh_status st = cut_in_place(mesh, pl, cut_selection<T>::all(), section);
+    if (st != mesh_status::ok && st != mesh_status::empty) {
+      res.status = st;
       return res;
     }
-    mesh = std::move(cut.value);
   }
   res.value = split_components(mesh);
   return res;

@@ -173,7 +173,8 @@ template <TriangleRange Faces>
 
 /// Connected components of the faces (two faces are connected when they share a vertex).
 struct mesh_components {
-  std::vector<index_t> face_component;  ///< component of each face, numbered by first face
+  std::vector<index_t> face_component;    ///< component of each face, numbered by first face
+  std::vector<index_t> vertex_component;  ///< component of each vertex, -1 for unused vertices
   index_t count = 0;
 };
 
@@ -205,13 +206,16 @@ template <TriangleRange Faces>
   }
   mesh_components out;
   out.face_component.resize(static_cast<std::size_t>(nf));
-  std::vector<index_t> label(static_cast<std::size_t>(vertex_count), -1);
+  std::vector<index_t> label(static_cast<std::size_t>(vertex_count), -1);  // by root vertex
   for (index_t f = 0; f < nf; ++f) {
     const index_t root = find(triangle_at(faces, f)[0]);
     auto& l = label[static_cast<std::size_t>(root)];
     if (l < 0) l = out.count++;
     out.face_component[static_cast<std::size_t>(f)] = l;
   }
+  out.vertex_component.resize(static_cast<std::size_t>(vertex_count));
+  for (index_t v = 0; v < vertex_count; ++v)
+    out.vertex_component[static_cast<std::size_t>(v)] = label[static_cast<std::size_t>(find(v))];
   return out;
 }
 

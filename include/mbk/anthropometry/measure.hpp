@@ -1,0 +1,339 @@
+#pragma once
+// The measurements of a body mesh (method.md section 7): the circumferences, lengths, volume,
+// weight and segment masses of a definitions table, on any mesh of the body model it was
+// planned for. Model/data split: make_plan() resolves the definitions once against the model's
+// rest mesh (vertex and joint indices, the faces each circumference and each cut looks at);
+// measure() then evaluates them on a posed mesh with a reusable workspace.
+//
+// Per measurement:
+//   circumference: the plane through the point with the normal along the segment; among the
+//     loops of the section of the plan's face subset, the one nearest_loop() designates (the
+//     smallest around the point); the tape measure reading is the perimeter of the loop's convex
+//     hull in the plane, loop_m the loop's own perimeter. If the subset yields no loop around the
+//     point, the whole mesh is sliced.
+//   length: the distance between the two points.
+//   volume and segments: the mesh is cut along the boundary planes in turn (each at the loop
+//     region around its joint, capped on both sides: mesh/split.hpp), the closed parts are the
+//     connected components, and each segment is the part containing its point. The volume is
+//     the sum of the parts (that of the uncut mesh to rounding).
+//   weight: estimate_weight() on the volume and the height length (weight.hpp). Segment masses:
+//     body_fat model, the tissue density x the segment volume (the gas volume removed from the
+//     gas segment, the lungs being in the torso); other models, the effective density (weight /
+//     volume) x the segment volume. Segment inertias about their centres of mass are the
+//     uniform-density solid's scaled to the segment's mass.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "mbk/anthropometry/body_point.hpp"
+#include "mbk/anthropometry/definitions.hpp"
+#include "mbk/anthropometry/weight.hpp"
+#include "mbk/core/eigen_types.hpp"
+#include "mbk/core/error.hpp"
+#include "mbk/mesh/mass_properties.hpp"
+#include "mbk/mesh/polyline.hpp"
+#include "mbk/mesh/slice.hpp"
+#include "mbk/mesh/split.hpp"
+#include "mbk/mesh/topology.hpp"
+#include "mbk/mesh/triangle_mesh.hpp"
+
+namespace mbk::anthropometry {
+
+/// The definitions resolved against one body model.
+struct plan {
+  definitions defs;
+  index_t vertex_count = 0, joint_count = 0;
+  struct circumference {
+    std::string name;
+    resolved_point through;
+    index_t axis_from, axis_to;
+    std::vector<index_t> faces;  ///< empty: all
+  };
+  struct length {
+    std::string name;
+    resolved_point a, b;
+  };
+  struct boundary {
+    std::string name;
+    index_t joint, axis_from, axis_to, lateral_from;
+    double lateral_weight;
+    std::vector<index_t> faces;
+  };
+  struct segment {
+    std::string name;
+    index_t vertex;
+  };
+  std::vector<circumference> circumferences;
+  std::vector<length> lengths;
+  std::vector<boundary> boundaries;
+  std::vector<segment> segments;
+  std::vector<index_t> torso, left_arm, right_arm;  ///< segment indices
+  index_t height = -1;       ///< length index
+  index_t gas_segment = -1;  ///< segment index, -1 none
+};
+
+namespace detail {
+/// Faces with a vertex within radius of centre (all faces when radius <= 0).
+template <mesh::PointRange V, mesh::TriangleRange F>
+[[nodiscard]] std::vector<index_t> faces_near(const V& vertices, const F& faces, const Vector3d& centre, double radius) {
+  std::vector<index_t> out;
+  if (!(radius > 0)) return out;
+  for (index_t f = 0; f < mesh::count_of(faces); ++f)
+    for (index_t v : mesh::triangle_at(faces, f))
+      if ((mesh::point_at<double>(vertices, v) - centre).norm() <= radius) {
+        out.push_back(f);
+        break;
+      }
+  return out;
+}
+[[nodiscard]] inline index_t find_name(const std::vector<std::string>& names, const std::string& n) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == n) return static_cast<index_t>(i);
+  return -1;
+}
+}  // namespace detail
+
+/// Resolves the definitions against a model: its joint and landmark names, rest vertices, faces
+/// and rest joints. Throws mbk::invalid_argument for an unknown name or an inconsistent table.
+template <mesh::PointRange RestVertices, mesh::TriangleRange Faces, mesh::PointRange RestJoints>
+[[nodiscard]] plan make_plan(const definitions& defs, const model_names& names, const RestVertices& rest_v,
+                             const Faces& faces, const RestJoints& rest_j) {
+  plan p;
+  p.defs = defs;
+  p.vertex_count = mesh::count_of(rest_v);
+  p.joint_count = mesh::count_of(rest_j);
+  MBK_EXPECTS(static_cast<index_t>(names.joints.size()) == p.joint_count, "joint names", names.joints.size(),
+              "expected one name per rest joint");
+  const Vector3d up = defs.up.normalized();
+  auto joint = [&](const std::string& n) {
+    const index_t j = names.joint(n);
+    MBK_EXPECTS(j >= 0, "joint", n, "expected a joint of the body model");
+    return j;
+  };
+  auto rest_joint = [&](index_t j) { return mesh::point_at<double>(rest_j, j); };
+  for (const auto& c : defs.circumferences) {
+    plan::circumference pc{c.name, resolve(c.through, names, rest_v, rest_j, up), joint(c.axis_from), joint(c.axis_to), {}};
+    pc.faces = detail::faces_near(rest_v, faces, pc.through.evaluate(rest_v, rest_j), c.region_radius_m);
+    p.circumferences.push_back(std::move(pc));
+  }
+  for (const auto& l : defs.lengths)
+    p.lengths.push_back({l.name, resolve(l.a, names, rest_v, rest_j, up), resolve(l.b, names, rest_v, rest_j, up)});
+  for (const auto& b : defs.boundaries) {
+    plan::boundary pb{b.name,           joint(b.joint), joint(b.axis_from), joint(b.axis_to),
+                      b.lateral_from.empty() ? index_t{-1} : joint(b.lateral_from), b.lateral_weight, {}};
+    pb.faces = detail::faces_near(rest_v, faces, rest_joint(pb.joint), b.region_radius_m);
+    p.boundaries.push_back(std::move(pb));
+  }
+  for (const auto& s : defs.segments) {
+    const resolved_point r = resolve(s.inside, names, rest_v, rest_j, up);
+    index_t v = r.vertices.size() == 1 && r.segments.empty() ? r.vertices.front() : -1;
+    if (v < 0) {  // the rest vertex nearest to the point
+      const Vector3d x = r.evaluate(rest_v, rest_j);
+      double best = std::numeric_limits<double>::infinity();
+      for (index_t i = 0; i < p.vertex_count; ++i) {
+        const double d = (mesh::point_at<double>(rest_v, i) - x).squaredNorm();
+        if (d < best) best = d, v = i;
+      }
+    }
+    p.segments.push_back({s.name, v});
+  }
+  std::vector<std::string> segment_names;
+  for (const auto& s : p.segments) segment_names.push_back(s.name);
+  auto segments_of = [&](const std::vector<std::string>& list, const char* what) {
+    std::vector<index_t> out;
+    for (const auto& n : list) {
+      const index_t i = detail::find_name(segment_names, n);
+      MBK_EXPECTS(i >= 0, what, n, "expected a segment of the definitions");
+      out.push_back(i);
+    }
+    return out;
+  };
+  p.torso = segments_of(defs.torso, "torso segment");
+  p.left_arm = segments_of(defs.left_arm, "left arm segment");
+  p.right_arm = segments_of(defs.right_arm, "right arm segment");
+  std::vector<std::string> length_names;
+  for (const auto& l : p.lengths) length_names.push_back(l.name);
+  p.height = detail::find_name(length_names, defs.height);
+  MBK_EXPECTS(p.height >= 0, "height length", defs.height, "expected a length of the definitions");
+  p.gas_segment = defs.gas_segment.empty() ? -1 : detail::find_name(segment_names, defs.gas_segment);
+  return p;
+}
+
+struct circumference_value {
+  std::string name;
+  double tape_m = missing();  ///< convex-hull perimeter in the plane
+  double loop_m = missing();  ///< perimeter of the loop itself
+  Vector3d point = Vector3d::Constant(missing()), normal = Vector3d::Constant(missing());
+  bool ok = false;
+};
+
+struct length_value {
+  std::string name;
+  double m = missing();
+};
+
+struct segment_value {
+  std::string name;
+  double volume_m3 = missing();
+  double mass_kg = missing();
+  Vector3d centre_of_mass = Vector3d::Constant(missing());
+  Matrix3d inertia_kg_m2 = Matrix3d::Constant(missing());  ///< about the centre of mass
+  bool ok = false;
+};
+
+struct measurements {
+  std::vector<circumference_value> circumferences;
+  std::vector<length_value> lengths;
+  double volume_m3 = missing();
+  double height_m = missing();
+  weight_estimate weight;
+  std::vector<segment_value> segments;
+  double torso_kg = missing(), left_arm_kg = missing(), right_arm_kg = missing();
+  double unassigned_volume_m3 = 0;  ///< parts that no segment point lies in (a cut that failed)
+  std::vector<std::string> warnings;
+
+  [[nodiscard]] const circumference_value* circumference(const std::string& name) const {
+    for (const auto& c : circumferences)
+      if (c.name == name) return &c;
+    return nullptr;
+  }
+  [[nodiscard]] double length(const std::string& name) const {
+    for (const auto& l : lengths)
+      if (l.name == name) return l.m;
+    return missing();
+  }
+  [[nodiscard]] const segment_value* segment(const std::string& name) const {
+    for (const auto& s : segments)
+      if (s.name == name) return &s;
+    return nullptr;
+  }
+};
+
+/// Buffers of measure(), reused across calls.
+struct measure_workspace {
+  mesh::triangle_mesh<double> mesh;
+  mesh::plane_section<double> section;
+};
+
+/// Measures a posed mesh of the plan's model: vertices and faces (the model's topology, closed),
+/// joints (posed joint centres, in the model's joint order).
+template <mesh::PointRange Vertices, mesh::TriangleRange Faces, mesh::PointRange Joints>
+[[nodiscard]] measurements measure(const plan& p, const Vertices& vertices, const Faces& faces, const Joints& joints,
+                                   const weight_options& weight_opt, measure_workspace& ws) {
+  MBK_EXPECTS(mesh::count_of(vertices) == p.vertex_count, "vertices", mesh::count_of(vertices),
+              "expected the plan's vertex count");
+  MBK_EXPECTS(mesh::count_of(joints) == p.joint_count, "joints", mesh::count_of(joints), "expected the plan's joint count");
+  measurements out;
+  auto joint = [&](index_t j) { return mesh::point_at<double>(joints, j); };
+
+  // A double copy of the mesh: sliced as it is for the circumferences, then cut for the segments.
+  ws.mesh.vertices.resize(static_cast<std::size_t>(p.vertex_count));
+  for (index_t v = 0; v < p.vertex_count; ++v) ws.mesh.vertices[static_cast<std::size_t>(v)] = mesh::point_at<double>(vertices, v);
+  ws.mesh.faces.resize(static_cast<std::size_t>(mesh::count_of(faces)));
+  for (index_t f = 0; f < mesh::count_of(faces); ++f) ws.mesh.faces[static_cast<std::size_t>(f)] = mesh::triangle_at(faces, f);
+  const auto& mv = ws.mesh.vertices;
+  const auto& mf = ws.mesh.faces;
+
+  // Circumferences on the uncut mesh.
+  for (const auto& c : p.circumferences) {
+    circumference_value cv;
+    cv.name = c.name;
+    cv.point = c.through.evaluate(vertices, joints);
+    const Vector3d axis = joint(c.axis_to) - joint(c.axis_from);
+    if (!(axis.norm() > 0) || !cv.point.allFinite()) {
+      out.warnings.push_back(c.name + " circumference: degenerate plane");
+      out.circumferences.push_back(cv);
+      continue;
+    }
+    cv.normal = axis.normalized();
+    const mesh::plane<double> pl(cv.point, cv.normal);
+    index_t loop = -1;
+    if (!c.faces.empty()) {
+      mesh::slice(mv, mf, pl, ws.section, c.faces);
+      loop = mesh::nearest_loop(ws.section, cv.point);
+      if (loop >= 0 && mesh::loop_winding_number(ws.section.loop(loop), cv.point, cv.normal) == 0) loop = -1;
+    }
+    if (loop < 0) {  // no loop around the point in the subset: the whole mesh
+      mesh::slice(mv, mf, pl, ws.section);
+      loop = mesh::nearest_loop(ws.section, cv.point);
+    }
+    if (loop >= 0) {
+      cv.tape_m = mesh::convex_hull_perimeter(ws.section.loop(loop), cv.normal);
+      cv.loop_m = mesh::loop_perimeter(ws.section.loop(loop));
+      cv.ok = true;
+    } else {
+      out.warnings.push_back(c.name + " circumference: the plane misses the mesh");
+    }
+    out.circumferences.push_back(cv);
+  }
+  for (const auto& l : p.lengths)
+    out.lengths.push_back({l.name, (l.a.evaluate(vertices, joints) - l.b.evaluate(vertices, joints)).norm()});
+  out.height_m = out.lengths[static_cast<std::size_t>(p.height)].m;
+
+  // Segments: cut along each boundary, then the closed parts.
+  for (const auto& b : p.boundaries) {
+    const Vector3d centre = joint(b.joint);
+    Vector3d n = (joint(b.axis_to) - joint(b.axis_from)).normalized();
+    if (b.lateral_from >= 0) n += b.lateral_weight * (centre - joint(b.lateral_from)).normalized();
+    if (!(n.norm() > 0) || !centre.allFinite()) {
+      out.warnings.push_back(b.name + " boundary: degenerate plane");
+      continue;
+    }
+    const mesh::plane<double> pl(centre, n);
+    const auto st = mesh::cut_in_place(ws.mesh, pl, mesh::cut_selection<double>::nearest_to(centre), ws.section,
+                                       std::span<const index_t>(b.faces));
+    if (st != mesh::mesh_status::ok) out.warnings.push_back(b.name + " boundary: " + mesh::to_string(st));
+  }
+  const auto comp = mesh::connected_components(ws.mesh.faces, ws.mesh.vertex_count());
+  const auto parts = mesh::mass_properties_by_label(ws.mesh.vertices, ws.mesh.faces, comp.face_component, comp.count);
+  out.volume_m3 = 0;
+  for (const auto& part : parts) out.volume_m3 += part.volume;
+  out.weight = estimate_weight(out.volume_m3, out.height_m, weight_opt);
+
+  // Map segments to parts; a part claimed by two segments means a cut did not separate them.
+  std::vector<index_t> claims(static_cast<std::size_t>(comp.count), 0);
+  std::vector<index_t> part_of(p.segments.size(), -1);
+  for (std::size_t s = 0; s < p.segments.size(); ++s) {
+    part_of[s] = comp.vertex_component[static_cast<std::size_t>(p.segments[s].vertex)];
+    if (part_of[s] >= 0) ++claims[static_cast<std::size_t>(part_of[s])];
+  }
+  for (index_t c = 0; c < comp.count; ++c)
+    if (claims[static_cast<std::size_t>(c)] == 0) out.unassigned_volume_m3 += parts[static_cast<std::size_t>(c)].volume;
+  const bool fat = weight_opt.model == weight_model::body_fat;
+  const double density = fat ? out.weight.tissue_density_kg_m3 : out.weight.density_kg_m3;
+  for (std::size_t s = 0; s < p.segments.size(); ++s) {
+    segment_value sv;
+    sv.name = p.segments[s].name;
+    const index_t c = part_of[s];
+    if (c >= 0 && claims[static_cast<std::size_t>(c)] == 1) {
+      const auto& part = parts[static_cast<std::size_t>(c)];
+      sv.volume_m3 = part.volume;
+      const double gas = fat && static_cast<index_t>(s) == p.gas_segment ? out.weight.gas_volume_m3 : 0.0;
+      sv.mass_kg = density * (part.volume - gas);
+      sv.centre_of_mass = part.centroid;
+      sv.inertia_kg_m2 = part.inertia(sv.mass_kg / part.volume);
+      sv.ok = std::isfinite(sv.mass_kg);
+    } else {
+      out.warnings.push_back(sv.name + " segment: not separated from " +
+                             (c >= 0 ? std::to_string(claims[static_cast<std::size_t>(c)] - 1) + " other segment(s)"
+                                     : std::string("the mesh")));
+    }
+    out.segments.push_back(sv);
+  }
+  auto sum = [&](const std::vector<index_t>& list) {
+    double m = 0;
+    for (index_t s : list) m += out.segments[static_cast<std::size_t>(s)].mass_kg;  // NaN if any is missing
+    return m;
+  };
+  out.torso_kg = sum(p.torso);
+  out.left_arm_kg = sum(p.left_arm);
+  out.right_arm_kg = sum(p.right_arm);
+  return out;
+}
+
+}  // namespace mbk::anthropometry
