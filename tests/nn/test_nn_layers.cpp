@@ -82,6 +82,29 @@ TEMPLATE_TEST_CASE("activations agree with the reference on random inputs", "[nn
   }
 }
 
+TEST_CASE("double tanh stays within its documented error of std::tanh", "[nn][activation]") {
+  // activation.hpp: absolute error <= 4e-16 and relative error <= 5e-14, on a dense grid over
+  // [-1, 1] (where the series / exp switch at 0.004 is), plus tiny, subnormal, huge and signed
+  // zero inputs.
+  std::vector<double> x;
+  for (int i = -200000; i <= 200000; ++i) x.push_back(i * 5e-6);
+  for (double v : {1e-300, 4e-320, 0.00399999, 0.004, 0.00400001, 19.0, 354.0, 400.0, 1e300}) {
+    x.push_back(v);
+    x.push_back(-v);
+  }
+  x.push_back(-0.0);
+  std::vector<double> y = x;
+  mbk::nn::apply_activation(activation::tanh, std::span<double>(y));
+  double worst_abs = 0, worst_rel = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double e = std::tanh(x[i]);
+    worst_abs = std::fmax(worst_abs, std::fabs(y[i] - e));
+    if (e != 0) worst_rel = std::fmax(worst_rel, std::fabs(y[i] - e) / std::fabs(e));
+  }
+  CHECK(worst_abs <= 4e-16);
+  CHECK(worst_rel <= 5e-14);
+}
+
 TEMPLATE_TEST_CASE("Dense matches the scalar reference on random weights", "[nn][dense]", float, double) {
   const auto seed = GENERATE(take(20, random(1u, 1000000u)));
   CAPTURE(seed);
