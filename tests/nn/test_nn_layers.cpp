@@ -11,7 +11,7 @@
 #include "mbk/nn/dense.hpp"
 #include "mbk/nn/gru.hpp"
 #include "mbk/nn/lstm.hpp"
-#include "nn_reference.hpp"
+#include "support/nn_reference.hpp"
 
 namespace ref = mbk::test::nnref;
 using mbk::index_t;

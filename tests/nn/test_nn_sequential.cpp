@@ -7,7 +7,7 @@
 #include <random>
 
 #include "mbk/nn/sequential.hpp"
-#include "nn_reference.hpp"
+#include "support/nn_reference.hpp"
 
 namespace ref = mbk::test::nnref;
 using mbk::index_t;
