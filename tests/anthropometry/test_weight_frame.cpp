@@ -51,6 +51,7 @@ TEST_CASE("density_only and the paper's Eq. 5 as written", "[anthropometry][weig
 TEST_CASE("body-fat model: a fixed point of Deurenberg + Siri with the gas volume removed", "[anthropometry][weight]") {
   const double h = 1.756, age = 30;
   weight_options o;
+  o.model = weight_model::body_fat;
   o.subject_sex = sex::male;
   o.age_years = age;
   SECTION("the result satisfies its own equations") {
@@ -83,6 +84,7 @@ TEST_CASE("body-fat model: a fixed point of Deurenberg + Siri with the gas volum
     const auto lean = estimate_weight(0.060, h, o), heavy = estimate_weight(0.120, h, o);
     CHECK(heavy.tissue_density_kg_m3 < lean.tissue_density_kg_m3);
     weight_options u;
+    u.model = weight_model::body_fat;
     const auto e = estimate_weight(0.085, h, u);
     CHECK(e.age_years_used == 30);
     o.subject_sex = sex::female;

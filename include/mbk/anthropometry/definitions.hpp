@@ -22,11 +22,15 @@
 //     the right wrist joint; torso length = neck joint (C7/T1) to pelvis (hip-centre midpoint).
 //   segment boundaries (plane through the joint, normal towards the distal side along
 //     segment axis + w x lateral axis): neck (neck -> head), shoulders (shoulder -> elbow plus
-//     3 x the neck -> shoulder direction: a plane from the top of the shoulder down into the
-//     armpit, Dempster's acromion-axilla boundary), elbows, wrists (elbow -> wrist), hips (hip ->
-//     knee plus 1 x pelvis -> hip: 45 degrees, passing below the crotch as Dempster's oblique
-//     thigh boundary does), knees and ankles (knee -> ankle), lumbar (pelvis -> neck, through
-//     L5/S1, separating pelvis and torso).
+//     1 x the pelvis -> shoulder direction: the plane bisecting the angle between the arm and
+//     the trunk, from the top of the shoulder down into the armpit as Dempster's
+//     acromion-axilla boundary, and out through the gap between arm and trunk for any
+//     abduction; a plane more lateral than that cuts into the trunk below the armpit), elbows,
+//     wrists (elbow -> wrist), hips (hip -> knee plus 1.5 x pelvis -> hip: 56 degrees from the
+//     transverse plane, so that it passes below the crotch as Dempster's oblique thigh
+//     boundary does; at 45 degrees it grazes the crotch of a body whose legs start 0.05 H below
+//     the hip joints), knees and ankles (knee -> ankle), lumbar (pelvis -> neck, through L5/S1,
+//     separating pelvis and torso).
 //   segments: head, torso, pelvis, and per side upper_arm, forearm, hand, thigh, shank, foot,
 //     each found as the closed part that contains a point of it (the rest vertex nearest a point
 //     along its axis). Torso weight = torso + pelvis (the trunk without head and limbs); arm
@@ -118,10 +122,10 @@ struct skeleton_names {
   d.boundaries = {{"neck", j.neck, j.neck, j.head, "", 0, 0.25}, {"lumbar", j.lumbar, j.pelvis, j.neck, "", 0, 0.35}};
   for (const auto* s : {&j.right, &j.left}) {
     const std::string suffix = s == &j.right ? "_r" : "_l";
-    d.boundaries.push_back({"shoulder" + suffix, s->shoulder, s->shoulder, s->elbow, j.neck, 3.0, 0.25});
+    d.boundaries.push_back({"shoulder" + suffix, s->shoulder, s->shoulder, s->elbow, j.pelvis, 1.0, 0.25});
     d.boundaries.push_back({"elbow" + suffix, s->elbow, s->elbow, s->wrist, "", 0, 0.15});
     d.boundaries.push_back({"wrist" + suffix, s->wrist, s->elbow, s->wrist, "", 0, 0.12});
-    d.boundaries.push_back({"hip" + suffix, s->hip, s->hip, s->knee, j.pelvis, 1.0, 0.3});
+    d.boundaries.push_back({"hip" + suffix, s->hip, s->hip, s->knee, j.pelvis, 1.5, 0.3});
     d.boundaries.push_back({"knee" + suffix, s->knee, s->knee, s->ankle, "", 0, 0.2});
     d.boundaries.push_back({"ankle" + suffix, s->ankle, s->knee, s->ankle, "", 0, 0.15});
   }

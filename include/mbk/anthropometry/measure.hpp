@@ -218,6 +218,7 @@ struct measurements {
 struct measure_workspace {
   mesh::triangle_mesh<double> mesh;
   mesh::plane_section<double> section;
+  std::vector<index_t> faces;  ///< a boundary's face subset plus the faces earlier cuts appended
 };
 
 /// Measures a posed mesh of the plan's model: vertices and faces (the model's topology, closed),
@@ -285,8 +286,14 @@ template <mesh::PointRange Vertices, mesh::TriangleRange Faces, mesh::PointRange
       continue;
     }
     const mesh::plane<double> pl(centre, n);
+    // The plan's subset holds faces of the uncut mesh; an earlier cut nearby replaced some of
+    // them by pieces and caps appended after the original faces, which the subset must see too
+    // (without them a loop crossing an earlier cut's faces would not close).
+    ws.faces.assign(b.faces.begin(), b.faces.end());
+    if (!ws.faces.empty())
+      for (index_t f = mesh::count_of(faces); f < ws.mesh.face_count(); ++f) ws.faces.push_back(f);
     const auto st = mesh::cut_in_place(ws.mesh, pl, mesh::cut_selection<double>::nearest_to(centre), ws.section,
-                                       std::span<const index_t>(b.faces));
+                                       std::span<const index_t>(ws.faces));
     if (st != mesh::mesh_status::ok) out.warnings.push_back(b.name + " boundary: " + mesh::to_string(st));
   }
   const auto comp = mesh::connected_components(ws.mesh.faces, ws.mesh.vertex_count());

@@ -1,0 +1,187 @@
+// The measurement engine on the procedural body (body/procedural_body.hpp), a closed body mesh of
+// known stature whose mean female and male bodies are built to ANSUR II's mean subjects
+// (Gordon et al. 2014: 1.629 m / 67.8 kg, 1.756 m / 85.5 kg): stature, weight, every
+// measurement found, segments that partition the body, segment mass fractions near de Leva's
+// (1996), and exact properties of the model (the body scales with stature; rigid motions).
+#include <catch2/catch.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "mbk/anthropometry/body_model_plan.hpp"
+#include "mbk/body/forward.hpp"
+#include "mbk/body/procedural_body.hpp"
+#include "mbk/mesh/mass_properties.hpp"
+#include "support/random.hpp"
+
+using namespace mbk;
+using namespace mbk::anthropometry;
+namespace P = mbk::body::proportions;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+const body::body_model<double>& procedural() {
+  static const body::body_model<double> m = body::make_procedural_body<double>();
+  return m;
+}
+const plan& procedural_plan() {
+  static const plan p = make_plan(procedural());
+  return p;
+}
+
+/// A posed procedural body: vertices and posed joints.
+struct posed_body {
+  RowsX3<double> vertices, joints;
+};
+posed_body pose(const body::procedural_shape& shape, const Vector3d& rotation = Vector3d::Zero(),
+                const Vector3d& translation = Vector3d::Zero()) {
+  const auto& m = procedural();
+  body::body_parameters<double> p(m);
+  p.beta = body::procedural_beta(shape);
+  p.theta.head<3>() = rotation;
+  p.translation = translation;
+  body::body_workspace<double> ws(m);
+  posed_body b{RowsX3<double>(m.vertices(), 3), {}};
+  body::forward(m, p, ws, b.vertices);
+  b.joints = ws.posed_joints;
+  return b;
+}
+
+measurements measure_body(const posed_body& b, const weight_options& w = {}) {
+  measure_workspace ws;
+  return measure(procedural_plan(), b.vertices.rowwise(), procedural().faces.rowwise(), b.joints.rowwise(), w, ws);
+}
+
+weight_options options(weight_model model, double sex) {
+  weight_options w;
+  w.model = model;
+  w.subject_sex = sex < 0 ? anthropometry::sex::female : anthropometry::sex::male;
+  w.age_years = 30;
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("procedural mean bodies: stature, weight, every measurement, segments partitioning the body",
+          "[anthropometry][procedural]") {
+  for (double sex : {-1.0, 1.0}) {
+    CAPTURE(sex);
+    const double H = P::mean_stature.at(sex), mass = P::mean_mass.at(sex);
+    const auto b = pose({H, 0.0, sex});
+    const auto r = measure_body(b, options(weight_model::body_fat, sex));
+    CAPTURE(r.warnings.size(), r.weight.weight_kg);
+    CHECK(r.warnings.empty());
+    // Stature: head top to soles (the mesh spans z = 0 .. H exactly by construction).
+    CHECK_THAT(r.height_m, WithinRel(H, 0.01));
+    // Weight: the default model within 3 % of the mean subject's mass. The ranking that made it
+    // the default (weight.hpp): density_only closer than body_fat, closer than Eq. 5 as written.
+    const double density_only = measure_body(b, weight_options{}).weight.weight_kg;
+    const double eq5 = measure_body(b, options(weight_model::paper_eq5, sex)).weight.weight_kg;
+    CAPTURE(density_only, eq5);
+    CHECK_THAT(density_only, WithinRel(mass, 0.03));
+    CHECK(std::abs(density_only - mass) < std::abs(r.weight.weight_kg - mass));
+    CHECK(std::abs(r.weight.weight_kg - mass) < std::abs(eq5 - mass));
+    // The volume is the closed mesh's (the cut parts sum to it), and the segments partition it.
+    CHECK_THAT(r.volume_m3, WithinRel(mesh::signed_volume(b.vertices.rowwise(), procedural().faces.rowwise()), 1e-12));
+    CHECK(r.unassigned_volume_m3 == 0);
+    double segment_volume = 0, segment_mass = 0;
+    for (const auto& s : r.segments) {
+      CAPTURE(s.name);
+      REQUIRE(s.ok);
+      CHECK(s.volume_m3 > 0);
+      CHECK(s.inertia_kg_m2.isApprox(s.inertia_kg_m2.transpose(), 1e-12));
+      CHECK(Eigen::SelfAdjointEigenSolver<Matrix3d>(s.inertia_kg_m2).eigenvalues().minCoeff() > 0);
+      segment_volume += s.volume_m3;
+      segment_mass += s.mass_kg;
+    }
+    CHECK_THAT(segment_volume, WithinRel(r.volume_m3, 1e-12));
+    CHECK_THAT(segment_mass, WithinRel(r.weight.weight_kg, 1e-12));  // the gas is in the torso's volume
+    for (const auto& c : r.circumferences) {
+      CAPTURE(c.name);
+      CHECK(c.ok);
+      CHECK(c.tape_m <= c.loop_m * (1 + 1e-12));  // the hull spans concavities: never longer
+      CHECK(c.tape_m > 0.1);
+    }
+    // Mirror-image sides measure alike (the procedural body is symmetric up to its triangulation).
+    for (const char* n : {"thigh", "calf", "ankle", "forearm", "wrist"})
+      CHECK_THAT(r.circumference(std::string("left_") + n)->tape_m, WithinRel(r.circumference(n)->tape_m, 0.01));
+    CHECK_THAT(r.left_arm_kg, WithinRel(r.right_arm_kg, 0.01));
+  }
+}
+
+TEST_CASE("procedural segment masses are near de Leva's fractions of body mass", "[anthropometry][procedural]") {
+  // de Leva (J Biomech 29:1223, 1996), percent of body mass, women / men. The procedural body has
+  // no fingers and its shoulder boundary leaves the deltoid with the arm, so the fractions are
+  // expected within a factor 1.5, not to the decimal.
+  struct fraction {
+    const char* segment;
+    double female, male;
+  };
+  const fraction de_leva[] = {{"head", 6.68, 6.94},     {"upper_arm_r", 2.55, 2.71}, {"forearm_r", 1.38, 1.62},
+                              {"hand_r", 0.56, 0.61},   {"thigh_r", 14.78, 14.16},   {"shank_r", 4.81, 4.33},
+                              {"foot_r", 1.29, 1.37}};
+  for (double sex : {-1.0, 1.0}) {
+    const auto r = measure_body(pose({P::mean_stature.at(sex), 0.0, sex}), options(weight_model::body_fat, sex));
+    for (const auto& f : de_leva) {
+      const double ours = 100 * r.segment(f.segment)->mass_kg / r.weight.weight_kg, ref = sex < 0 ? f.female : f.male;
+      CAPTURE(sex, f.segment, ours, ref);
+      CHECK(ours > ref / 1.5);
+      CHECK(ours < ref * 1.5);
+    }
+    // Trunk (torso + pelvis): 42.57 % / 43.46 %.
+    const double trunk = 100 * r.torso_kg / r.weight.weight_kg;
+    CAPTURE(trunk);
+    CHECK(std::abs(trunk - (sex < 0 ? 42.57 : 43.46)) < 6.0);
+  }
+}
+
+TEST_CASE("procedural bodies scale with stature: lengths and girths x k, volumes x k^3", "[anthropometry][procedural]") {
+  // v(H, g, s) = H [u0 + g ug + s us + g s ugs]: at fixed girth and sex the body and its joints
+  // scale with H about the origin, and so do the planes, loops and parts of every measurement.
+  const auto seed = GENERATE(take(3, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  const body::procedural_shape a{test::uniform(rng, 1.5, 1.9), test::uniform(rng, -0.2, 0.4), test::uniform(rng, -1, 1)};
+  const double k = test::uniform(rng, 0.9, 1.1);
+  const auto ra = measure_body(pose(a), options(weight_model::density_only, 0));
+  const auto rb = measure_body(pose({k * a.stature, a.girth, a.sex}), options(weight_model::density_only, 0));
+  REQUIRE(ra.warnings.empty());
+  REQUIRE(rb.warnings.empty());
+  for (std::size_t i = 0; i < ra.circumferences.size(); ++i) {
+    CAPTURE(ra.circumferences[i].name);
+    CHECK_THAT(rb.circumferences[i].tape_m, WithinRel(k * ra.circumferences[i].tape_m, 1e-9));
+  }
+  for (std::size_t i = 0; i < ra.lengths.size(); ++i)
+    CHECK_THAT(rb.lengths[i].m, WithinRel(k * ra.lengths[i].m, 1e-9));
+  CHECK_THAT(rb.volume_m3, WithinRel(k * k * k * ra.volume_m3, 1e-9));
+  for (std::size_t i = 0; i < ra.segments.size(); ++i)
+    CHECK_THAT(rb.segments[i].volume_m3, WithinRel(k * k * k * ra.segments[i].volume_m3, 1e-9));
+}
+
+TEST_CASE("procedural measurements do not change under a rigid motion of the body; girth grows the girths",
+          "[anthropometry][procedural]") {
+  const auto seed = GENERATE(take(3, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  const body::procedural_shape s{test::uniform(rng, 1.55, 1.85), test::uniform(rng, -0.2, 0.3), test::uniform(rng, -1, 1)};
+  const auto r0 = measure_body(pose(s));
+  const Vector3d rotation = test::uniform(rng, 0.1, 2.0) * test::random_vector(rng, -1, 1).normalized();
+  const Vector3d translation(test::uniform(rng, -2, 2), test::uniform(rng, -2, 2), test::uniform(rng, -2, 2));
+  const auto r1 = measure_body(pose(s, rotation, translation));
+  for (std::size_t i = 0; i < r0.circumferences.size(); ++i)
+    CHECK_THAT(r1.circumferences[i].tape_m, WithinRel(r0.circumferences[i].tape_m, 1e-9));
+  for (std::size_t i = 0; i < r0.lengths.size(); ++i) CHECK_THAT(r1.lengths[i].m, WithinRel(r0.lengths[i].m, 1e-9));
+  CHECK_THAT(r1.weight.weight_kg, WithinRel(r0.weight.weight_kg, 1e-9));
+  for (std::size_t i = 0; i < r0.segments.size(); ++i)
+    CHECK_THAT(r1.segments[i].mass_kg, WithinRel(r0.segments[i].mass_kg, 1e-9));
+  // A larger girth parameter: a larger waist and a heavier body at the same stature.
+  const auto fat = measure_body(pose({s.stature, s.girth + 0.2, s.sex}));
+  CHECK(fat.circumference("waist")->tape_m > r0.circumference("waist")->tape_m);
+  CHECK(fat.weight.weight_kg > r0.weight.weight_kg);
+  // Stature: vertical coordinates take no girth, but the head-top and sole vertices move
+  // horizontally a little, and the height is the distance between them.
+  CHECK_THAT(fat.height_m, WithinRel(r0.height_m, 1e-4));
+}
