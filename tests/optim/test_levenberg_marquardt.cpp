@@ -3,15 +3,19 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "mbk/optim/levenberg_marquardt.hpp"
+#include "support/eigen_matchers.hpp"
 #include "support/finite_diff.hpp"
 
 using namespace mbk;
 using mbk::optim::levenberg_marquardt;
 using mbk::optim::lm_status;
+using mbk::test::IsNear;
 
 namespace {
 
@@ -153,6 +157,60 @@ TEST_CASE("LM respects box bounds: the constrained minimum sits on the bound", "
   x << 50, -50;
   CHECK(levenberg_marquardt(p, x, ws, {}, &b).ok());
   CHECK(x[0] == Approx(1.0));
+}
+
+TEST_CASE("LM with bounds on random correlated linear problems finds the constrained minimum", "[optim][lm][bounds]") {
+  // A convex bound-constrained quadratic 1/2 |A x - b|^2, -1/2 <= x <= 1/2: the exact minimum is
+  // found by enumerating the 3^n assignments of each component to free / lower / upper (solve
+  // the free ones by least squares, keep the feasible assignment of least cost). Nearly
+  // collinear columns make a step cut by the projection crawl along the bound, which the
+  // active-set step (bound parameters removed from the normal equations) avoids.
+  const auto seed = GENERATE(take(30, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01;
+  const index_t n = 4, m = 7;
+  linear p{MatX<double>(m, n), VecX<double>(m)};
+  for (index_t i = 0; i < m; ++i)
+    for (index_t j = 0; j < n; ++j) p.A(i, j) = n01(rng);
+  p.A.col(1) = p.A.col(0) + 0.05 * p.A.col(1);
+  for (index_t i = 0; i < m; ++i) p.b[i] = 3.0 * n01(rng);
+  const auto cost = [&](const VecX<double>& x) { return 0.5 * (p.A * x - p.b).squaredNorm(); };
+  VecX<double> best;
+  double best_cost = INFINITY;
+  for (int code = 0; code < 81; ++code) {
+    VecX<double> x(n);
+    std::vector<index_t> free;
+    for (index_t j = 0, c = code; j < n; ++j, c /= 3) {
+      if (c % 3 == 0) free.push_back(j);
+      x[j] = c % 3 == 1 ? -0.5 : 0.5;
+    }
+    if (!free.empty()) {
+      MatX<double> Af(m, static_cast<index_t>(free.size()));
+      VecX<double> rhs = p.b;
+      for (index_t j = 0; j < n; ++j)
+        if (std::find(free.begin(), free.end(), j) == free.end()) rhs -= p.A.col(j) * x[j];
+      for (std::size_t k = 0; k < free.size(); ++k) Af.col(static_cast<index_t>(k)) = p.A.col(free[k]);
+      const VecX<double> xf = Af.colPivHouseholderQr().solve(rhs);
+      for (std::size_t k = 0; k < free.size(); ++k) x[free[k]] = xf[static_cast<index_t>(k)];
+    }
+    if ((x.array() >= -0.5).all() && (x.array() <= 0.5).all() && cost(x) < best_cost) {
+      best_cost = cost(x);
+      best = x;
+    }
+  }
+  optim::box_bounds b{VecX<double>::Constant(n, -0.5), VecX<double>::Constant(n, 0.5)};
+  VecX<double> x = VecX<double>::Zero(n);
+  optim::lm_workspace ws;
+  optim::lm_options opt;
+  opt.max_iterations = 50;
+  const auto s = levenberg_marquardt(p, x, ws, opt, &b);
+  CAPTURE(s.iterations, s.final_cost, s.gradient_norm, best_cost);
+  CHECK(s.ok());
+  CHECK((x.array() >= -0.5).all());
+  CHECK((x.array() <= 0.5).all());
+  CHECK(cost(x) <= best_cost * (1 + 1e-12));
+  CHECK_THAT(x, IsNear(best, 1e-5));
 }
 
 TEST_CASE("LM statuses: not_finite, evaluation_failed, invalid_dimensions, max_iterations, stalled", "[optim][lm]") {

@@ -107,16 +107,31 @@ inline void project(VecX<double>& x, const box_bounds* b) {
   if (b->lower.size()) x = x.cwiseMax(b->lower);
   if (b->upper.size()) x = x.cwiseMin(b->upper);
 }
+/// True when x_i is on a bound and descent (-g_i) points out of the box.
+inline bool pushes_against_bound(const VecX<double>& x, const VecX<double>& g, const box_bounds* b, index_t i) {
+  if (!b) return false;
+  return (b->lower.size() && x[i] <= b->lower[i] && g[i] > 0) || (b->upper.size() && x[i] >= b->upper[i] && g[i] < 0);
+}
+/// Removes the parameters held by an active bound from the damped normal equations A h = rhs
+/// (their row and column become the identity's, their step 0), so that the step spends itself on
+/// the free parameters instead of being cut by the projection (the active-set step of projected
+/// Newton methods, D. P. Bertsekas, SIAM J. Control Optim. 20:221, 1982).
+inline void hold_active_bounds(const VecX<double>& x, const VecX<double>& g, const box_bounds* b, MatX<double>& A,
+                               VecX<double>& rhs) {
+  if (!b) return;
+  for (index_t i = 0; i < x.size(); ++i) {
+    if (!pushes_against_bound(x, g, b, i)) continue;
+    A.row(i).setZero();
+    A.col(i).setZero();
+    A(i, i) = 1.0;
+    rhs[i] = 0.0;
+  }
+}
 /// Infinity norm of the gradient with the components that push against an active bound removed.
 inline double projected_gradient_norm(const VecX<double>& x, const VecX<double>& g, const box_bounds* b) {
   double n = 0;
   for (index_t i = 0; i < x.size(); ++i) {
-    double gi = g[i];
-    if (b) {
-      if (b->lower.size() && x[i] <= b->lower[i] && gi > 0) gi = 0;  // descent would leave the box
-      if (b->upper.size() && x[i] >= b->upper[i] && gi < 0) gi = 0;
-    }
-    n = std::max(n, std::abs(gi));
+    if (!pushes_against_bound(x, g, b, i)) n = std::max(n, std::abs(g[i]));  // else descent would leave the box
   }
   return n;
 }
@@ -165,8 +180,10 @@ lm_summary levenberg_marquardt(const P& problem, VecX<double>& x, lm_workspace& 
     ++s.iterations;
     ws.A = ws.JtJ;
     ws.A.diagonal() += lambda * ws.diag;
+    ws.step = -ws.g;
+    detail::hold_active_bounds(x, ws.g, bounds, ws.A, ws.step);
     ws.ldlt.compute(ws.A);
-    ws.step = ws.ldlt.solve(-ws.g);
+    ws.step = ws.ldlt.solve(ws.step);
     ws.x_trial = x + ws.step;
     detail::project(ws.x_trial, bounds);
     ws.step = ws.x_trial - x;  // the step actually taken after projection
