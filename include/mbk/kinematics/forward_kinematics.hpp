@@ -14,6 +14,7 @@
 // d/df_k t = a_k, expressed in ground through the frame P the axes are written in.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products
 #include <vector>
 
 #include "mbk/core/eigen_types.hpp"

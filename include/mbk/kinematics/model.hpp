@@ -421,4 +421,18 @@ class model {
   std::vector<index_t> coupler_of_;
 };
 
+/// The model with `markers` attached: a marker of the same name is replaced, the others are added
+/// (OpenSim's Model::updateMarkerSet).
+[[nodiscard]] inline model attach_markers(const model& m, const std::vector<marker>& markers) {
+  std::vector<marker> all = m.markers();
+  for (const auto& mk : markers) {
+    const auto same = std::find_if(all.begin(), all.end(), [&](const marker& old) { return old.name == mk.name; });
+    if (same != all.end())
+      *same = mk;
+    else
+      all.push_back(mk);
+  }
+  return m.with_markers(std::move(all));
+}
+
 }  // namespace mbk::kinematics
