@@ -1,0 +1,3 @@
+mbk_add_catch_test(NAME test_kinetics
+  SOURCES test_segment_parameters.cpp test_workload.cpp test_derivatives.cpp
+  LIBS mbk::io LABELS kinetics)
