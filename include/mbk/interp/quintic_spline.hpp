@@ -96,6 +96,13 @@ class quintic_spline_basis {
     add_row(2 * n - 2, last, 1, 1.0);  // S'''(x_{n-1}) = 0
     add_row(2 * n - 1, last, 3, 1.0);  // S''''(x_{n-1}) = 0
     Eigen::SparseMatrix<double> A(2 * n, 2 * n);
+    // Row equilibration (each equation divided by its largest coefficient): the S''' and S''''
+    // rows scale as 1/h^3 and 1/h^4, so uneven spacing would otherwise leave partial pivoting
+    // with rows of very different magnitudes (1e-8 errors at a 100:1 spacing ratio).
+    row_scale_.assign(static_cast<std::size_t>(2 * n), 0.0);
+    for (const auto& e : entries)
+      row_scale_[static_cast<std::size_t>(e.row())] = std::max(row_scale_[static_cast<std::size_t>(e.row())], std::abs(e.value()));
+    for (auto& e : entries) e = Eigen::Triplet<double>(e.row(), e.col(), e.value() / row_scale_[static_cast<std::size_t>(e.row())]);
     A.setFromTriplets(entries.begin(), entries.end());
     A.makeCompressed();
     lu_ = std::make_shared<Eigen::SparseLU<Eigen::SparseMatrix<double>>>();
@@ -127,6 +134,7 @@ class quintic_spline_basis {
     }
     rhs[2 * n - 2] = -constant(last, 1);
     rhs[2 * n - 1] = -constant(last, 3);
+    for (index_t r = 0; r < rhs.size(); ++r) rhs[r] /= row_scale_[static_cast<std::size_t>(r)];
     const VecX<double> z = lu_->solve(rhs);
     d.resize(static_cast<std::size_t>(n));
     s.resize(static_cast<std::size_t>(n));
@@ -142,6 +150,7 @@ class quintic_spline_basis {
   }
 
   std::vector<double> x_;
+  std::vector<double> row_scale_;
   double scale_ = 1.0;
   std::shared_ptr<Eigen::SparseLU<Eigen::SparseMatrix<double>>> lu_;  // shared: copies reuse it
 };
