@@ -89,7 +89,7 @@ TEST_CASE("Scaled inertia rotates with the segment frame (property: R I R^T, inv
   CHECK_THAT(p1.inertia.trace(), WithinRel(p0.inertia.trace(), 1e-12));
 }
 
-TEST_CASE("Dempster rows borrow de Leva's longitudinal radius; bad geometry and masses are rejected") {
+TEST_CASE("Dempster rows borrow de Leva's longitudinal radius, bad geometry and masses are rejected") {
   const segment_geometry g{Vector3d::Zero(), Vector3d(0, -0.4, 0), Vector3d::UnitX()};
   const auto p = scale_segment(dempster_winter(), "thigh", 70.0, g, sex::male);
   CHECK_THAT(p.inertia(1, 1), WithinRel(7.0 * std::pow(0.149 * 0.4, 2), 1e-12));

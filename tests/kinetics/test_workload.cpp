@@ -87,7 +87,7 @@ TEST_CASE("REBA worked example: bending to lift a 12 kg box from the floor") {
   CHECK(reba_action_text(r.action_level) == "very high risk, implement change");
 }
 
-TEST_CASE("REBA: neutral standing is the minimum score; range boundaries go to the lower score") {
+TEST_CASE("REBA: neutral standing is the minimum score, range boundaries go to the lower score") {
   const reba_result r = reba(reba_scores_from_posture(reba_posture{}), reba_task{});
   CHECK(r.score == 1);
   CHECK(r.action_level == 0);

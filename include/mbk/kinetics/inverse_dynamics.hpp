@@ -25,6 +25,7 @@
 // Cost O(bodies + axes) per frame; the workspace is sized once and nothing is allocated per frame.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <span>
 #include <vector>
 
@@ -121,8 +122,14 @@ void body_accelerations(const kinematics::model& m, dynamics_workspace<T>& ws, c
 template <RealScalar T>
 void inverse_dynamics(const kinematics::model& m, dynamics_workspace<T>& ws, const VecX<T>& q, const VecX<T>& qdot,
                       const VecX<T>& qddot, std::span<const external_load<T>> loads = {},
-                      const Vec3<T>& gravity = standard_gravity().cast<T>()) {
-  body_accelerations(m, ws, q, qdot, qddot);
+                      const Vec3<T>& gravity = standard_gravity().cast<T>());
+
+/// The Newton-Euler passes after body_accelerations() has filled ws (for callers that need the
+/// frame's body poses to build the loads, e.g. forces expressed in a body frame).
+template <RealScalar T>
+void inverse_dynamics_from_accelerations(const kinematics::model& m, dynamics_workspace<T>& ws,
+                                         std::span<const external_load<T>> loads = {},
+                                         const Vec3<T>& gravity = standard_gravity().cast<T>()) {
   const index_t nb = m.num_bodies();
   for (index_t b = 0; b < nb; ++b) {
     const auto i = static_cast<std::size_t>(b);
@@ -171,6 +178,13 @@ void inverse_dynamics(const kinematics::model& m, dynamics_workspace<T>& ws, con
     ws.subtree_force[static_cast<std::size_t>(t.parent)] += f;
     ws.subtree_moment[static_cast<std::size_t>(t.parent)] += ws.subtree_moment[static_cast<std::size_t>(t.child)];
   }
+}
+
+template <RealScalar T>
+void inverse_dynamics(const kinematics::model& m, dynamics_workspace<T>& ws, const VecX<T>& q, const VecX<T>& qdot,
+                      const VecX<T>& qddot, std::span<const external_load<T>> loads, const Vec3<T>& gravity) {
+  body_accelerations(m, ws, q, qdot, qddot);
+  inverse_dynamics_from_accelerations(m, ws, loads, gravity);
 }
 
 }  // namespace mbk::kinetics
