@@ -121,6 +121,8 @@ TEST_CASE("json_reader decodes escapes and rejects what RFC 8259 forbids", "[jso
   j.begin_array();
   REQUIRE(j.next_element());
   CHECK(j.string() == "a\"b\\c/\n\xC3\xA9\xF0\x9F\x98\x80");
+  json_reader raw("\"\xC3\xA9\xE2\x82\xAC\xF0\x9F\x98\x80\"", "utf8.json");  // raw UTF-8 passes through
+  CHECK(raw.string() == "\xC3\xA9\xE2\x82\xAC\xF0\x9F\x98\x80");
   const std::vector<std::pair<std::string, std::string>> bad = {
       {"[1,]", "trailing comma"},
       {"{\"a\":1,}", "expected a member name after ','"},
@@ -134,6 +136,10 @@ TEST_CASE("json_reader decodes escapes and rejects what RFC 8259 forbids", "[jso
       {"[\"a\tb\"]", "control character"},
       {"[\"\\x\"]", "invalid escape"},
       {"[\"\\ud800\"]", "unpaired UTF-16 surrogate"},
+      {"[\"\xC3\"]", "invalid UTF-8"},          // truncated sequence
+      {"[\"\xC0\xAF\"]", "invalid UTF-8"},      // overlong '/'
+      {"[\"\xED\xA0\x80\"]", "invalid UTF-8"},  // encoded surrogate
+      {"[\"\xF4\x90\x80\x80\"]", "invalid UTF-8"},  // above U+10FFFF
       {"[\"\\u12G4\"]", "invalid hex digit"},
       {"[1 2]", "expected ',' or ']'"},
       {"{\"a\" 1}", "expected ':'"},

@@ -1,66 +1,194 @@
 #pragma once
 // Atomic file output and whole-file input.
 //
-// Every mbk writer goes through write_file_atomically(): the content is written to a temporary
-// file in the destination folder, flushed to disk, then renamed over the destination. rename(2)
-// within one file system is atomic, so a reader (or a crash, or a full disk) never sees a
-// truncated output, and a failed run leaves any previous file untouched.
+// Every mbk writer goes through write_file_atomically() or atomic_file_writer (for output written
+// in pieces): the content is written to a temporary file in the destination folder, flushed to
+// disk, then renamed over the destination. rename(2) within one file system is atomic, so a
+// reader (or a crash, or a full disk) never sees a truncated output, and a failed run leaves any
+// previous file untouched.
 
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <system_error>
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "mbk/core/error.hpp"
 
 namespace mbk::io {
 
-/// Reads a whole file into memory. Throws mbk::io_error naming the file when it cannot be read.
-[[nodiscard]] inline std::string read_file(const std::filesystem::path& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw io_error(path.string() + ": cannot open for reading: " + std::strerror(errno));
-  std::string out;
-  char buf[1 << 16];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
-  const bool failed = std::ferror(f) != 0;
-  std::fclose(f);
-  if (failed) throw io_error(path.string() + ": read error");
-  if (std::filesystem::is_directory(path)) throw io_error(path.string() + ": is a directory, expected a file");
+/// A file's bytes, in a buffer that was not zero-filled first (inputs of tens of MB are parsed in
+/// place, so filling them before reading them is pure cost).
+struct file_bytes {
+  std::unique_ptr<char[]> data;
+  std::size_t size = 0;
+  [[nodiscard]] std::string_view view() const noexcept { return {data.get(), size}; }
+};
+
+/// Reads a whole file. Throws mbk::io_error naming the file when it cannot be read. A regular file
+/// costs one open, fstat, read and close: the buffer is sized from fstat (the file as it was when
+/// opened); anything else (a pipe, /proc) is read until its end.
+[[nodiscard]] inline file_bytes read_file_bytes(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw io_error(path.string() + ": cannot open for reading: " + std::strerror(errno));
+  auto fail = [&](const char* what, int err) {
+    ::close(fd);
+    throw io_error(path.string() + ": " + what + (err ? std::string(": ") + std::strerror(err) : std::string()));
+  };
+  struct ::stat st {};
+  if (::fstat(fd, &st) != 0) fail("cannot read", errno);
+  if (S_ISDIR(st.st_mode)) fail("is a directory, expected a file", 0);
+  const bool sized = S_ISREG(st.st_mode) && st.st_size > 0;
+  std::size_t capacity = sized ? static_cast<std::size_t>(st.st_size) : std::size_t{1} << 16;
+  file_bytes out{std::make_unique_for_overwrite<char[]>(capacity), 0};
+  for (;;) {
+    if (out.size == capacity) {
+      if (sized) break;
+      auto bigger = std::make_unique_for_overwrite<char[]>(capacity * 2);
+      std::memcpy(bigger.get(), out.data.get(), out.size);
+      out.data = std::move(bigger);
+      capacity *= 2;
+    }
+    const ssize_t n = ::read(fd, out.data.get() + out.size, capacity - out.size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("read error", errno);
+    }
+    if (n == 0) break;
+    out.size += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
   return out;
 }
 
-/// Replaces `path` by `content` atomically (temporary file in the same folder + fsync + rename).
-/// Throws mbk::io_error naming the file on any failure; the temporary file is removed then.
+/// Reads many files of one folder, each by its name relative to the folder (opened once, so the
+/// kernel does not walk the whole path per file), into one buffer that keeps its capacity (no
+/// allocation per file). For trials of thousands of small files.
+class folder_reader {
+ public:
+  explicit folder_reader(std::filesystem::path dir) : dir_(std::move(dir)) {
+    dirfd_ = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dirfd_ < 0) throw io_error(dir_.string() + ": cannot open folder: " + std::strerror(errno));
+  }
+  folder_reader(const folder_reader&) = delete;
+  folder_reader& operator=(const folder_reader&) = delete;
+  ~folder_reader() { ::close(dirfd_); }
+
+  /// The bytes of file `name` of the folder, valid until the next read(). mbk::io_error naming
+  /// the file when it cannot be read.
+  [[nodiscard]] std::string_view read(const std::string& name) {
+    const int fd = ::openat(dirfd_, name.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw io_error((dir_ / name).string() + ": cannot open for reading: " + std::strerror(errno));
+    std::size_t got = 0;
+    for (;;) {
+      if (got == buffer_.size()) buffer_.resize(std::max<std::size_t>(buffer_.size() * 2, std::size_t{1} << 16));
+      const ssize_t n = ::read(fd, buffer_.data() + got, buffer_.size() - got);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        const int err = errno;
+        ::close(fd);
+        throw io_error((dir_ / name).string() + (err == EISDIR ? ": is a directory, expected a file" : ": read error: " + std::string(std::strerror(err))));
+      }
+      if (n == 0) break;
+      got += static_cast<std::size_t>(n);
+    }
+    ::close(fd);
+    return {buffer_.data(), got};
+  }
+
+  [[nodiscard]] const std::filesystem::path& path() const noexcept { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+  int dirfd_ = -1;
+  std::string buffer_;
+};
+
+/// Reads a whole file into a string (see read_file_bytes).
+[[nodiscard]] inline std::string read_file(const std::filesystem::path& path) {
+  return std::string(read_file_bytes(path).view());
+}
+
+/// A file written in pieces that appears at its path only when commit() succeeds: the pieces go
+/// to a temporary file in the destination folder, which commit() flushes to disk (fsync) and
+/// renames over the destination. rename(2) within one file system is atomic, so a reader (or a
+/// crash, or a full disk) never sees a truncated output, and a failed or abandoned write (an
+/// exception before commit()) removes the temporary and leaves any previous file untouched.
+class atomic_file_writer {
+ public:
+  explicit atomic_file_writer(std::filesystem::path path) : path_(std::move(path)) {
+    namespace fs = std::filesystem;
+    const fs::path dir = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) throw io_error(path_.string() + ": folder " + dir.string() + " does not exist");
+    if (fs::is_directory(path_, ec)) throw io_error(path_.string() + ": is a directory, expected a file name");
+    static std::atomic<unsigned> counter{0};
+    tmp_ = dir / ("." + path_.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+                  std::to_string(++counter));
+    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd_ < 0)
+      throw io_error(path_.string() + ": cannot create a temporary file in " + dir.string() + ": " + std::strerror(errno));
+  }
+  atomic_file_writer(const atomic_file_writer&) = delete;
+  atomic_file_writer& operator=(const atomic_file_writer&) = delete;
+  ~atomic_file_writer() { abandon(); }
+
+  /// Appends bytes to the temporary file.
+  void write(std::string_view bytes) {
+    while (!bytes.empty()) {
+      const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) fail("write failed", errno);
+      bytes.remove_prefix(static_cast<std::size_t>(n));
+    }
+  }
+
+  /// Flushes the temporary file to disk and renames it over the destination.
+  void commit() {
+    if (::fsync(fd_) != 0) fail("write failed", errno);
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) fail("write failed", errno);
+    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) fail("cannot rename the temporary file into place", errno);
+    committed_ = true;
+  }
+
+ private:
+  void abandon() noexcept {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+    if (!committed_) {
+      std::error_code ec;
+      std::filesystem::remove(tmp_, ec);
+    }
+  }
+  [[noreturn]] void fail(const char* what, int err) {
+    abandon();
+    committed_ = true;  // nothing left to clean up
+    throw io_error(path_.string() + ": " + what + ": " + std::strerror(err));
+  }
+
+  std::filesystem::path path_, tmp_;
+  int fd_ = -1;
+  bool committed_ = false;
+};
+
+/// Replaces `path` by `content` atomically (atomic_file_writer: temporary file in the same folder,
+/// fsync, rename). Throws mbk::io_error naming the file on any failure; the temporary file is
+/// removed then.
 inline void write_file_atomically(const std::filesystem::path& path, std::string_view content) {
-  namespace fs = std::filesystem;
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw io_error(path.string() + ": folder " + dir.string() + " does not exist");
-  if (fs::is_directory(path, ec)) throw io_error(path.string() + ": is a directory, expected a file name");
-  static unsigned counter = 0;
-  const fs::path tmp = dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
-                              std::to_string(++counter));
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw io_error(path.string() + ": cannot create a temporary file in " + dir.string() + ": " + std::strerror(errno));
-  const bool wrote = std::fwrite(content.data(), 1, content.size(), f) == content.size();
-  const bool flushed = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
-  const bool closed = std::fclose(f) == 0;
-  if (!(wrote && flushed && closed)) {
-    const int err = errno;
-    fs::remove(tmp, ec);
-    throw io_error(path.string() + ": write failed: " + std::strerror(err));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    fs::remove(tmp, ec);
-    throw io_error(path.string() + ": cannot rename the temporary file into place: " + std::strerror(err));
-  }
+  atomic_file_writer out(path);
+  out.write(content);
+  out.commit();
 }
 
 }  // namespace mbk::io

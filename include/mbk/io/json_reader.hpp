@@ -6,7 +6,8 @@
 // the JSON path of the value ("people[1].pose_keypoints_2d[7]").
 //
 // Grammar checked: literals, numbers as RFC 8259 section 6 (no leading zeros, no '+', no bare
-// '.', no NaN / Infinity), strings without raw control characters and with valid escapes, no
+// '.', no NaN / Infinity), strings of well-formed UTF-8 without raw control characters and with
+// valid escapes (surrogates paired), no
 // trailing commas, nothing after the top-level value. Nesting is limited to max_depth, so a
 // hostile document cannot exhaust the stack (skip_value() is iterative anyway).
 
@@ -258,10 +259,19 @@ class json_reader {
     out.clear();
     for (;;) {
       const std::size_t run = pos_;
-      while (pos_ < s_.size() && s_[pos_] != '"' && s_[pos_] != '\\' && static_cast<unsigned char>(s_[pos_]) >= 0x20) ++pos_;
+      while (pos_ < s_.size() && s_[pos_] != '"' && s_[pos_] != '\\' && static_cast<unsigned char>(s_[pos_]) >= 0x20 &&
+             static_cast<unsigned char>(s_[pos_]) < 0x80)
+        ++pos_;
       out.append(s_.data() + run, pos_ - run);
       if (pos_ >= s_.size()) fail_at(start, "unterminated string");
       const char c = s_[pos_];
+      if (static_cast<unsigned char>(c) >= 0x80) {
+        const std::size_t len = utf8_length(pos_);
+        if (len == 0) fail("invalid UTF-8 in a string");
+        out.append(s_.data() + pos_, len);
+        pos_ += len;
+        continue;
+      }
       if (c == '"') {
         ++pos_;
         return;
@@ -281,6 +291,23 @@ class json_reader {
         default: fail_at(pos_ - 1, "invalid escape sequence in a string");
       }
     }
+  }
+  /// Length of the well-formed UTF-8 sequence at byte offset p (RFC 3629 section 4: no overlong
+  /// forms, no surrogates, nothing above U+10FFFF), 0 when it is not one.
+  [[nodiscard]] std::size_t utf8_length(std::size_t p) const noexcept {
+    auto byte = [&](std::size_t i) { return p + i < s_.size() ? static_cast<unsigned char>(s_[p + i]) : 0u; };
+    auto cont = [&](std::size_t i) { return (byte(i) & 0xC0u) == 0x80u; };
+    const unsigned b0 = byte(0), b1 = byte(1);
+    if (b0 >= 0xC2 && b0 <= 0xDF) return cont(1) ? 2 : 0;
+    if (b0 >= 0xE0 && b0 <= 0xEF) {
+      const bool ok1 = b0 == 0xE0 ? (b1 >= 0xA0 && b1 <= 0xBF) : b0 == 0xED ? (b1 >= 0x80 && b1 <= 0x9F) : cont(1);
+      return ok1 && cont(2) ? 3 : 0;
+    }
+    if (b0 >= 0xF0 && b0 <= 0xF4) {
+      const bool ok1 = b0 == 0xF0 ? (b1 >= 0x90 && b1 <= 0xBF) : b0 == 0xF4 ? (b1 >= 0x80 && b1 <= 0x8F) : cont(1);
+      return ok1 && cont(2) && cont(3) ? 4 : 0;
+    }
+    return 0;
   }
   /// The code point of a \uXXXX escape (and its low surrogate), pos_ after the 'u'.
   std::uint32_t unicode_escape() {

@@ -244,7 +244,7 @@ void copy_elements_le(const char* src, std::span<T> dst) {
 /// Reads an .npy file. Throws mbk::io_error when it cannot be read, mbk::parse_error when it is
 /// not a supported NPY file.
 [[nodiscard]] inline any_ndarray read_npy(const std::filesystem::path& path) {
-  return parse_npy(read_file(path), path.string());
+  return parse_npy(read_file_bytes(path).view(), path.string());
 }
 
 /// The bytes np.save (NumPy 1.24) writes for `a`: format 1.0 unless the header needs 2.0.

@@ -103,7 +103,7 @@ inline void parse_openpose(std::string_view text, const std::string& source, con
 
 /// Reads an OpenPose JSON file (mbk::io_error when unreadable, mbk::parse_error when malformed).
 [[nodiscard]] inline openpose_frame read_openpose(const std::filesystem::path& path, const skeleton& skel) {
-  return parse_openpose(read_file(path), path.string(), skel);
+  return parse_openpose(read_file_bytes(path).view(), path.string(), skel);
 }
 
 }  // namespace mbk::io

@@ -28,6 +28,7 @@
 #include <optional>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "mbk/camera/camera_set.hpp"
@@ -77,18 +78,22 @@ namespace detail::pose_trial_impl {
 
 namespace fs = std::filesystem;
 
+/// Sub-folders (or .json files) of `dir` in natural order of their names, hidden ones skipped.
 [[nodiscard]] inline std::vector<fs::path> sorted_entries(const fs::path& dir, bool directories) {
-  std::vector<fs::path> out;
+  std::vector<std::pair<std::string, fs::path>> found;
   std::error_code ec;
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
+    std::string name = it->path().filename().string();
     if (name.empty() || name.front() == '.') continue;
-    if (directories ? it->is_directory(ec) : (it->is_regular_file(ec) && it->path().extension() == ".json"))
-      out.push_back(it->path());
+    // Files are taken by name alone (no stat per file: a trial has thousands); a directory named
+    // *.json fails later, when it is read, with a clear io_error.
+    if (directories ? it->is_directory(ec) : it->path().extension() == ".json") found.emplace_back(std::move(name), it->path());
   }
   if (ec) throw io_error(dir.string() + ": cannot list: " + ec.message());
-  std::sort(out.begin(), out.end(),
-            [](const fs::path& a, const fs::path& b) { return natural_less(a.filename().string(), b.filename().string()); });
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return natural_less(a.first, b.first); });
+  std::vector<fs::path> out;
+  out.reserve(found.size());
+  for (auto& f : found) out.push_back(std::move(f.second));
   return out;
 }
 
@@ -173,11 +178,12 @@ struct camera_files {
   openpose_frame parsed;
   for (std::size_t c = 0; c < files.size(); ++c) {
     index_t read = 0;
+    folder_reader folder(trial.camera_folders[c]);
     for (std::size_t i = 0; i < files[c].path.size(); ++i) {
       const index_t f = files[c].frame[i] - lo;
       if (f < 0 || f >= frames) continue;
       const fs::path& p = files[c].path[i];
-      parse_openpose(read_file(p), p.string(), opt.skel, parsed);
+      parse_openpose(folder.read(p.filename().string()), p.string(), opt.skel, parsed);
       ++read;
       if (opt.person >= parsed.people() || !parsed.has_pose[static_cast<std::size_t>(opt.person)]) continue;
       const auto src = parsed.person(opt.person);

@@ -217,7 +217,7 @@ inline void split_columns(std::string_view line, bool tabs, std::vector<std::str
 
 /// Reads a .mot / .sto file (mbk::io_error when unreadable, mbk::parse_error when malformed).
 [[nodiscard]] inline storage_file read_storage_file(const std::filesystem::path& path) {
-  return parse_storage(read_file(path), path.string());
+  return parse_storage(read_file_bytes(path).view(), path.string());
 }
 
 /// The columns of a .mot / .sto file; the other header fields go to *header when given.
@@ -227,18 +227,16 @@ inline void split_columns(std::string_view line, bool tabs, std::vector<std::str
   return std::move(f.storage);
 }
 
-/// The text of a storage file for `s` (OpenSim 4 layout). Throws mbk::invalid_argument for what
-/// the format cannot hold: a column name with a tab, a line break or surrounding spaces, a name or
-/// note that would read back as something else.
-[[nodiscard]] inline std::string format_storage(const Storage& s, const storage_header& h = {},
-                                                const storage_write_options& options = {}) {
-  namespace d = detail::sto;
+namespace detail::sto {
+
+/// Writes the text of a storage file for `s` into `out` (see format_storage).
+inline void write_text(text_buffer& out, const Storage& s, const storage_header& h, const storage_write_options& options) {
   // An empty name writes no name line (the file then starts with version=1, and reads back so).
   MBK_EXPECTS(trim(h.name) == h.name && h.name.find_first_of("\r\n") == std::string::npos &&
-                  (h.name.empty() || (!d::is_header_key(h.name) && !h.name.starts_with("name "))),
+                  (h.name.empty() || (!is_header_key(h.name) && !h.name.starts_with("name "))),
               "header.name", h.name, "expected one line without surrounding spaces that is not a header key");
   for (const auto& n : h.notes)
-    MBK_EXPECTS(!trim(n).empty() && trim(n) == n && n.find_first_of("\r\n") == std::string::npos && !d::is_header_key(n),
+    MBK_EXPECTS(!trim(n).empty() && trim(n) == n && n.find_first_of("\r\n") == std::string::npos && !is_header_key(n),
                 "header note", n, "expected one line that is not a header key (nRows=, inDegrees=, endheader, ...)");
   for (const auto& n : s.column_names())
     MBK_EXPECTS(!n.empty() && n.find_first_of("\t\r\n") == std::string::npos && trim(n) == n, "column name", n,
@@ -246,32 +244,56 @@ inline void split_columns(std::string_view line, bool tabs, std::vector<std::str
 
   const int digits = options.significant_digits;
   const index_t rows = s.rows(), cols = s.columns();
-  std::string out;
-  out.reserve(static_cast<std::size_t>(256 + 32 * cols + rows * (cols + 1) * (digits > 0 ? digits + 8 : 24)));
-  if (!h.name.empty()) out += h.name + "\n";
-  out += "version=" + std::to_string(h.version) + "\nnRows=" + std::to_string(rows) +
-         "\nnColumns=" + std::to_string(cols + 1) + "\n";
-  if (s.in_degrees()) out += *s.in_degrees() ? "inDegrees=yes\n" : "inDegrees=no\n";
-  for (const auto& n : h.notes) out += n + "\n";
-  out += "endheader\ntime";
-  for (const auto& n : s.column_names()) out += "\t" + n;
-  out += '\n';
-  const auto values = s.values();
+  std::string head;
+  if (!h.name.empty()) head += h.name + "\n";
+  head += "version=" + std::to_string(h.version) + "\nnRows=" + std::to_string(rows) +
+          "\nnColumns=" + std::to_string(cols + 1) + "\n";
+  if (s.in_degrees()) head += *s.in_degrees() ? "inDegrees=yes\n" : "inDegrees=no\n";
+  for (const auto& n : h.notes) head += n + "\n";
+  head += "endheader\ntime";
+  for (const auto& n : s.column_names()) head += "\t" + n;
+  head += '\n';
+  out.append(head);
+  const auto data = s.data();
+  const auto width = static_cast<std::size_t>(cols);
   for (index_t r = 0; r < rows; ++r) {
-    append_number_cell(out, s.times()[static_cast<std::size_t>(r)], digits);
-    for (index_t j = 0; j < cols; ++j) {
-      out += '\t';
-      if (!std::isnan(values(r, j))) append_number_cell(out, values(r, j), digits);  // missing: empty cell
-    }
-    out += '\n';
+    const auto i = static_cast<std::size_t>(r);
+    out.append_number_cell(s.times()[i], digits);
+    out.append_cells(data.subspan(i * width, width), digits);  // missing: empty cells
+    out.append('\n');
+    out.end_row();
   }
-  return out;
 }
 
-/// Writes `s` as a .mot / .sto file atomically (io::write_file_atomically).
+[[nodiscard]] inline std::size_t text_size(const Storage& s, int digits) {
+  const auto cell = static_cast<std::size_t>(digits > 0 ? digits + 7 : 20);
+  return 512 + 32 * static_cast<std::size_t>(s.columns()) +
+         static_cast<std::size_t>(s.rows()) * (static_cast<std::size_t>(s.columns()) + 1) * cell;
+}
+
+}  // namespace detail::sto
+
+/// The text of a storage file for `s` (OpenSim 4 layout). Throws mbk::invalid_argument for what
+/// the format cannot hold: a column name with a tab, a line break or surrounding spaces, a name or
+/// note that would read back as something else.
+[[nodiscard]] inline std::string format_storage(const Storage& s, const storage_header& h = {},
+                                                const storage_write_options& options = {}) {
+  std::string text;
+  text.reserve(detail::sto::text_size(s, options.significant_digits));
+  text_buffer out(std::size_t{1} << 20, [&](std::string_view piece) { text += piece; });
+  detail::sto::write_text(out, s, h, options);
+  out.flush();
+  return text;
+}
+
+/// Writes `s` as a .mot / .sto file atomically (io::atomic_file_writer), in 1 MB pieces.
 inline void write_storage(const std::filesystem::path& path, const Storage& s, const storage_header& h = {},
                           const storage_write_options& options = {}) {
-  write_file_atomically(path, format_storage(s, h, options));
+  atomic_file_writer file(path);
+  text_buffer out(std::size_t{1} << 20, [&](std::string_view piece) { file.write(piece); });
+  detail::sto::write_text(out, s, h, options);
+  out.flush();
+  file.commit();
 }
 
 }  // namespace mbk::io

@@ -4,9 +4,13 @@
 // cells where an empty cell means missing (NaN).
 
 #include <charconv>
+#include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <functional>
 #include <limits>
+#include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -107,13 +111,80 @@ inline void split_fields(std::string_view line, char delim, std::vector<std::str
   return true;
 }
 
-/// Appends a number cell of a writer: `significant_digits` > 0 gives %.{n}g-style text (17 reads
-/// back exactly), 0 gives Python's repr (the shortest text that reads back exactly, what Python
-/// tools such as Pose2Sim write).
-inline void append_number_cell(std::string& out, double x, int significant_digits) {
-  if (significant_digits > 0) append_double(out, x, significant_digits);
-  else append_repr(out, x);
-}
+/// The output of a text writer, written through a pointer: room is made once per row (not per
+/// character), numbers are formatted in place, and nothing is zero-filled. With a sink, the buffer
+/// stays small and hands its content on in pieces (to an atomic_file_writer, say), so a 40 MB file
+/// is written without a 40 MB allocation.
+class text_buffer {
+ public:
+  using sink_type = std::function<void(std::string_view)>;
+
+  /// A buffer that grows to hold the whole text (view() is the text).
+  explicit text_buffer(std::size_t capacity = 4096) : data_(new char[capacity ? capacity : 1]), capacity_(capacity ? capacity : 1) {}
+  /// A buffer that passes its content to `sink` whenever end_row() finds it half full, and at
+  /// flush().
+  text_buffer(std::size_t capacity, sink_type sink) : text_buffer(capacity) { sink_ = std::move(sink); }
+
+  /// Marks the end of a row: the moment a sink may be handed the rows so far.
+  void end_row() {
+    if (sink_ && size_ > capacity_ / 2) flush();
+  }
+  /// Hands everything buffered to the sink.
+  void flush() {
+    if (sink_ && size_ > 0) {
+      sink_(view());
+      size_ = 0;
+    }
+  }
+
+  /// Makes room for n more characters.
+  void reserve_more(std::size_t n) {
+    if (size_ + n <= capacity_) return;
+    std::size_t cap = capacity_;
+    while (cap < size_ + n) cap *= 2;
+    std::unique_ptr<char[]> bigger(new char[cap]);
+    std::memcpy(bigger.get(), data_.get(), size_);
+    data_ = std::move(bigger);
+    capacity_ = cap;
+  }
+  void append(std::string_view s) {
+    reserve_more(s.size());
+    std::memcpy(data_.get() + size_, s.data(), s.size());
+    size_ += s.size();
+  }
+  void append(char c) {
+    reserve_more(1);
+    data_[size_++] = c;
+  }
+  void append_integer(long long v) {
+    reserve_more(24);
+    size_ = static_cast<std::size_t>(std::to_chars(data_.get() + size_, data_.get() + size_ + 24, v).ptr - data_.get());
+  }
+  /// A number (write_number) or, for NaN, nothing (an empty cell).
+  void append_number_cell(double x, int significant_digits) {
+    reserve_more(32);
+    if (!std::isnan(x)) size_ = static_cast<std::size_t>(write_number(data_.get() + size_, x, significant_digits) - data_.get());
+  }
+  /// A tab then a number cell for each value.
+  void append_cells(std::span<const double> values, int significant_digits) {
+    reserve_more(33 * values.size());
+    char* p = data_.get() + size_;
+    for (double x : values) {
+      *p++ = '\t';
+      if (!std::isnan(x)) p = write_number(p, x, significant_digits);
+    }
+    size_ = static_cast<std::size_t>(p - data_.get());
+  }
+
+  [[nodiscard]] std::string_view view() const noexcept { return {data_.get(), size_}; }
+  [[nodiscard]] std::size_t size() const noexcept { return size_; }
+
+ private:
+  std::unique_ptr<char[]> data_;
+  std::size_t capacity_;
+  std::size_t size_ = 0;
+  sink_type sink_;
+};
 
 /// Cell text shortened for an error message.
 [[nodiscard]] inline std::string_view cell_excerpt(std::string_view cell) noexcept {

@@ -2,6 +2,7 @@
 // Number <-> text conversion shared by every mbk reader and writer: std::from_chars and
 // std::to_chars (locale-independent, exact round trip), never iostreams or strtod.
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -67,58 +68,79 @@ inline void append_float_literal(std::string& out, double x) {
   if (written.find_first_of(".eEn") == std::string_view::npos) out += ".0";  // 'n': nan, inf
 }
 
-/// Appends exactly what Python's repr(float) prints for x: the shortest digits that read back to
-/// x, in fixed notation when the decimal exponent is in [-4, 16) (with ".0" for integral values),
-/// otherwise as d.ddde+XX. Writers use it to reproduce files written by Python (Pose2Sim) byte for
-/// byte. Python's rules: PyOS_double_to_string(x, 'r', 0, Py_DTSF_ADD_DOT_0).
-inline void append_repr(std::string& out, double x) {
-  if (std::isnan(x)) {
-    out += "nan";
-    return;
+/// Writes exactly what Python's repr(float) prints for x at `first` (room for 32 characters) and
+/// returns the end: the shortest digits that read back to x, in fixed notation when the decimal
+/// exponent is in [-4, 16) (with ".0" for integral values), otherwise as d.ddde+XX. Writers use it
+/// to reproduce files written by Python (Pose2Sim) byte for byte. Python's rules:
+/// PyOS_double_to_string(x, 'r', 0, Py_DTSF_ADD_DOT_0).
+inline char* write_repr(char* first, double x) noexcept {
+  char* p = first;
+  if (std::isnan(x)) return std::copy_n("nan", 3, p);
+  if (std::isinf(x)) return x < 0 ? std::copy_n("-inf", 4, p) : std::copy_n("inf", 3, p);
+  char sci[32];  // shortest digits in scientific form: [-]d[.ddd]e(+|-)XX
+  const char* const end = std::to_chars(sci, sci + sizeof sci, x, std::chars_format::scientific).ptr;
+  const char* s = sci;
+  if (*s == '-') {
+    *p++ = '-';
+    ++s;
   }
-  if (std::isinf(x)) {
-    out += x < 0 ? "-inf" : "inf";
-    return;
+  char digits[20];
+  int n = 0;
+  while (*s != 'e') {
+    if (*s != '.') digits[n++] = *s;
+    ++s;
   }
-  char buf[40];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::scientific);  // shortest digits
-  std::string_view s(buf, static_cast<std::size_t>(r.ptr - buf));
-  if (s.front() == '-') {
-    out += '-';
-    s.remove_prefix(1);
-  }
-  const auto e = s.find('e');
-  std::string digits(s.substr(0, e));
-  if (digits.size() > 1) digits.erase(1, 1);  // drop the '.'
+  ++s;  // 'e'
+  const bool negative_exponent = *s == '-';
+  ++s;
   int exponent = 0;
-  std::from_chars(s.data() + e + 1 + (s[e + 1] == '+' ? 1 : 0), s.data() + s.size(), exponent);
+  while (s < end) exponent = exponent * 10 + (*s++ - '0');
+  if (negative_exponent) exponent = -exponent;
   const int point = exponent + 1;  // digits before the decimal point
-  const auto n = static_cast<int>(digits.size());
   if (point > -4 && point <= 16) {
     if (point <= 0) {
-      out += "0.";
-      out.append(static_cast<std::size_t>(-point), '0');
-      out += digits;
+      *p++ = '0';
+      *p++ = '.';
+      p = std::fill_n(p, -point, '0');
+      p = std::copy_n(digits, n, p);
     } else if (point >= n) {
-      out += digits;
-      out.append(static_cast<std::size_t>(point - n), '0');
-      out += ".0";
+      p = std::copy_n(digits, n, p);
+      p = std::fill_n(p, point - n, '0');
+      *p++ = '.';
+      *p++ = '0';
     } else {
-      out.append(digits, 0, static_cast<std::size_t>(point));
-      out += '.';
-      out.append(digits, static_cast<std::size_t>(point));
+      p = std::copy_n(digits, point, p);
+      *p++ = '.';
+      p = std::copy_n(digits + point, n - point, p);
     }
   } else {
-    out += digits[0];
+    *p++ = digits[0];
     if (n > 1) {
-      out += '.';
-      out.append(digits, 1);
+      *p++ = '.';
+      p = std::copy_n(digits + 1, n - 1, p);
     }
-    out += exponent < 0 ? "e-" : "e+";
+    *p++ = 'e';
+    *p++ = exponent < 0 ? '-' : '+';
     const int a = exponent < 0 ? -exponent : exponent;
-    if (a < 10) out += '0';
-    out += std::to_string(a);
+    if (a >= 100) *p++ = static_cast<char>('0' + a / 100);
+    *p++ = static_cast<char>('0' + a / 10 % 10);
+    *p++ = static_cast<char>('0' + a % 10);
   }
+  return p;
+}
+
+/// Appends what Python's repr(float) prints for x (see write_repr).
+inline void append_repr(std::string& out, double x) {
+  char buf[32];
+  out.append(buf, write_repr(buf, x));
+}
+
+/// Writes x at `first` (room for 32 characters) and returns the end: with significant_digits > 0
+/// as %.{n}g (17 reads back exactly; more than 17 is taken as 17), otherwise as Python's repr
+/// (write_repr).
+inline char* write_number(char* first, double x, int significant_digits) noexcept {
+  if (significant_digits <= 0) return write_repr(first, x);
+  return std::to_chars(first, first + 32, x, std::chars_format::general, std::min(significant_digits, 17)).ptr;
 }
 
 [[nodiscard]] inline std::string format_double(double x, int significant_digits = 0) {

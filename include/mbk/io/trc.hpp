@@ -213,6 +213,16 @@ inline void parse_first_line(std::string_view line, std::size_t number, const st
     const char* const end = p + row.size();
     bool more = true;  // false once the last cell of the line has been taken
     for (std::size_t c = 0; c < cells; ++c) {
+      if (c >= 2 && more) {
+        // Fast path for a coordinate: a bare number ended by a tab or the end of the line.
+        const auto [q, ec] = std::from_chars(p, end, *values_out);
+        if (ec == std::errc() && (q == end || *q == '\t')) {
+          ++values_out;
+          more = q != end;
+          p = more ? q + 1 : end;
+          continue;
+        }
+      }
       if (!more)
         throw parse_error(source, number, "",
                           "expected " + std::to_string(cells) + " cells (Frame#, Time and 3 x " + std::to_string(markers) +
@@ -261,7 +271,7 @@ inline void parse_first_line(std::string_view line, std::size_t number, const st
 
 /// Reads a TRC file (mbk::io_error when unreadable, mbk::parse_error when malformed).
 [[nodiscard]] inline trc_file read_trc_file(const std::filesystem::path& path) {
-  return parse_trc(read_file(path), path.string());
+  return parse_trc(read_file_bytes(path).view(), path.string());
 }
 
 /// The markers of a TRC file; the other header fields go to *header when given.
@@ -271,13 +281,19 @@ inline void parse_first_line(std::string_view line, std::size_t number, const st
   return std::move(f.trajectory);
 }
 
-/// The text of a TRC file for `t`. `file_name` fills line 1 when header.file_name is empty.
-/// Throws mbk::invalid_argument for what a TRC file cannot hold (a marker name with a tab or a
-/// line break, or with surrounding spaces; units other than m, cm, mm).
-[[nodiscard]] inline std::string format_trc(const MarkerTrajectory& t, const trc_header& h = {},
-                                            const trc_write_options& options = {}, std::string_view file_name = {}) {
-  namespace d = detail::trc;
-  MBK_EXPECTS(d::valid_units(t.units()), "units", t.units(), "expected m, cm or mm");
+namespace detail::trc {
+
+/// Estimated length of the text (text_buffer grows if it is short).
+[[nodiscard]] inline std::size_t text_size(const MarkerTrajectory& t, int digits) {
+  const auto cell = static_cast<std::size_t>(digits > 0 ? digits + 7 : 20);
+  return 256 + 24 * static_cast<std::size_t>(t.markers()) +
+         static_cast<std::size_t>(t.frames()) * (48 + 3 * static_cast<std::size_t>(t.markers()) * cell);
+}
+
+/// Writes the text of a TRC file for `t` into `out` (see format_trc).
+inline void write_text(text_buffer& out, const MarkerTrajectory& t, const trc_header& h, const trc_write_options& options,
+                       std::string_view file_name) {
+  MBK_EXPECTS(valid_units(t.units()), "units", t.units(), "expected m, cm or mm");
   for (const auto& n : t.marker_names())
     MBK_EXPECTS(!n.empty() && n.find_first_of("\t\r\n") == std::string::npos && trim(n) == n, "marker name", n,
                 "expected a non-empty name without tabs, line breaks or surrounding spaces");
@@ -288,56 +304,66 @@ inline void parse_first_line(std::string_view line, std::size_t number, const st
 
   const index_t frames = t.frames(), markers = t.markers();
   const int digits = options.significant_digits;
-  std::string out;
-  out.reserve(static_cast<std::size_t>(256 + 24 * markers + frames * (16 + 3 * markers * (digits > 0 ? digits + 8 : 24))));
-  out += "PathFileType\t";
-  out += std::to_string(h.path_file_type);
-  out += '\t';
-  out += h.path_format;
-  out += '\t';
-  out += name;
-  out += "\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
-  append_double(out, t.rate_hz());
-  out += '\t';
-  append_double(out, h.camera_rate.value_or(t.rate_hz()));
-  out += '\t' + std::to_string(frames) + '\t' + std::to_string(markers) + '\t' + t.units() + '\t';
-  append_double(out, h.orig_data_rate.value_or(t.rate_hz()));
-  out += '\t' + std::to_string(h.orig_data_start_frame.value_or(0)) + '\t' +
-         std::to_string(h.orig_num_frames.value_or(frames)) + '\n';
+  std::string head = "PathFileType\t" + std::to_string(h.path_file_type) + '\t' + h.path_format + '\t';
+  head += name;
+  head += "\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n";
+  append_double(head, t.rate_hz());
+  head += '\t';
+  append_double(head, h.camera_rate.value_or(t.rate_hz()));
+  head += '\t' + std::to_string(frames) + '\t' + std::to_string(markers) + '\t' + t.units() + '\t';
+  append_double(head, h.orig_data_rate.value_or(t.rate_hz()));
+  head += '\t' + std::to_string(h.orig_data_start_frame.value_or(0)) + '\t' +
+          std::to_string(h.orig_num_frames.value_or(frames)) + '\n';
   // Pose2Sim's layout of the label lines: names 3 cells apart, two tabs after the last one.
-  out += "Frame#\tTime\t";
+  head += "Frame#\tTime\t";
   for (index_t m = 0; m < markers; ++m) {
-    if (m > 0) out += "\t\t\t";
-    out += t.marker_names()[static_cast<std::size_t>(m)];
+    if (m > 0) head += "\t\t\t";
+    head += t.marker_names()[static_cast<std::size_t>(m)];
   }
-  out += "\t\t\n\t\t";
+  head += "\t\t\n\t\t";
   for (index_t m = 1; m <= markers; ++m) {
     const std::string i = std::to_string(m);
-    if (m > 1) out += '\t';
-    out += "X" + i + "\tY" + i + "\tZ" + i;
+    if (m > 1) head += '\t';
+    head += "X" + i + "\tY" + i + "\tZ" + i;
   }
-  out += '\n';
+  head += '\n';
+  out.append(head);
   const auto data = t.data();
-  char buf[32];
+  const auto channels = static_cast<std::size_t>(3 * markers);
   for (index_t f = 0; f < frames; ++f) {
-    const index_t frame_number = h.frame_numbers.empty() ? t.first_frame() + f : h.frame_numbers[static_cast<std::size_t>(f)];
-    out.append(buf, std::to_chars(buf, buf + sizeof buf, frame_number).ptr);
-    out += '\t';
-    append_number_cell(out, t.times()[static_cast<std::size_t>(f)], digits);
-    const double* row = data.data() + f * 3 * markers;
-    for (index_t c = 0; c < 3 * markers; ++c) {
-      out += '\t';
-      if (!std::isnan(row[c])) append_number_cell(out, row[c], digits);  // missing: empty cell
-    }
-    out += '\n';
+    const auto i = static_cast<std::size_t>(f);
+    out.append_integer(h.frame_numbers.empty() ? t.first_frame() + f : h.frame_numbers[i]);
+    out.append('\t');
+    out.append_number_cell(t.times()[i], digits);
+    out.append_cells(data.subspan(i * channels, channels), digits);  // missing: empty cells
+    out.append('\n');
+    out.end_row();
   }
-  return out;
 }
 
-/// Writes `t` as a TRC file atomically (io::write_file_atomically).
+}  // namespace detail::trc
+
+/// The text of a TRC file for `t`. `file_name` fills line 1 when header.file_name is empty.
+/// Throws mbk::invalid_argument for what a TRC file cannot hold (a marker name with a tab or a
+/// line break, or with surrounding spaces; units other than m, cm, mm).
+[[nodiscard]] inline std::string format_trc(const MarkerTrajectory& t, const trc_header& h = {},
+                                            const trc_write_options& options = {}, std::string_view file_name = {}) {
+  std::string text;
+  text.reserve(detail::trc::text_size(t, options.significant_digits));
+  text_buffer out(std::size_t{1} << 20, [&](std::string_view piece) { text += piece; });
+  detail::trc::write_text(out, t, h, options, file_name);
+  out.flush();
+  return text;
+}
+
+/// Writes `t` as a TRC file atomically (io::atomic_file_writer), in 1 MB pieces.
 inline void write_trc(const std::filesystem::path& path, const MarkerTrajectory& t, const trc_header& h = {},
                       const trc_write_options& options = {}) {
-  write_file_atomically(path, format_trc(t, h, options, path.filename().string()));
+  atomic_file_writer file(path);
+  text_buffer out(std::size_t{1} << 20, [&](std::string_view piece) { file.write(piece); });
+  detail::trc::write_text(out, t, h, options, path.filename().string());
+  out.flush();
+  file.commit();
 }
 
 }  // namespace mbk::io
