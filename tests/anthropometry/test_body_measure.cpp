@@ -3,6 +3,7 @@
 // (Gordon et al. 2014: 1.629 m / 67.8 kg, 1.756 m / 85.5 kg): stature, weight, every
 // measurement found, segments that partition the body, segment mass fractions near de Leva's
 // (1996), and exact properties of the model (the body scales with stature; rigid motions).
+// Also the shared MakeHuman base mesh (real data): closed, its volume and stature.
 #include <catch2/catch.hpp>
 
 #include <Eigen/Eigenvalues>
@@ -13,8 +14,11 @@
 #include "mbk/anthropometry/body_model_plan.hpp"
 #include "mbk/body/forward.hpp"
 #include "mbk/body/procedural_body.hpp"
+#include "mbk/io/mesh_obj.hpp"
 #include "mbk/mesh/mass_properties.hpp"
+#include "mbk/mesh/topology.hpp"
 #include "support/random.hpp"
+#include "support/shared_data.hpp"
 
 using namespace mbk;
 using namespace mbk::anthropometry;
@@ -184,4 +188,33 @@ TEST_CASE("procedural measurements do not change under a rigid motion of the bod
   // Stature: vertical coordinates take no girth, but the head-top and sole vertices move
   // horizontally a little, and the height is the distance between them.
   CHECK_THAT(fat.height_m, WithinRel(r0.height_m, 1e-4));
+}
+
+TEST_CASE("the shared MakeHuman base mesh (rest pose): closed, 54.9 L, 166.6 cm", "[anthropometry][makehuman][shared]") {
+  // Reference: ../shared/data/README.md (hm08 base mesh; body group = vertices 0..13379, in
+  // decimetres, Y up). Within 0.5 % (issue 9).
+  MBK_REQUIRE_SHARED("makehuman/3dobjs/base.obj");
+  const auto obj = io::read_obj(test::shared_path("makehuman/3dobjs/base.obj"));
+  const auto* body = obj.find_group("body");
+  REQUIRE(body);
+  const auto faces = obj.triangles(body->first_face, body->last_face);
+  constexpr index_t body_vertices = 13380;
+  REQUIRE(faces.maxCoeff() < body_vertices);
+  const RowsX3<double> v = 0.1 * obj.vertices.topRows(body_vertices);  // decimetres -> metres
+  CHECK(mesh::check_closed_manifold(faces.rowwise(), body_vertices).ok());
+  const double volume = mesh::signed_volume(v.rowwise(), faces.rowwise());
+  CHECK_THAT(volume, WithinRel(0.0549, 0.005));
+  CHECK_THAT(v.col(1).maxCoeff() - v.col(1).minCoeff(), WithinRel(1.666, 0.005));
+  // The volume is the same from the mass properties and invariant to re-indexing the vertices.
+  const auto props = mesh::mass_properties(v.rowwise(), faces.rowwise());
+  REQUIRE(props.ok());
+  CHECK_THAT(props.value.volume, WithinRel(volume, 1e-12));
+  RowsX3<double> shuffled(body_vertices, 3);
+  auto f2 = faces;
+  std::vector<index_t> perm(static_cast<std::size_t>(body_vertices));
+  for (index_t i = 0; i < body_vertices; ++i) perm[static_cast<std::size_t>(i)] = (i * 7919) % body_vertices;  // 7919 prime
+  for (index_t i = 0; i < body_vertices; ++i) shuffled.row(perm[static_cast<std::size_t>(i)]) = v.row(i);
+  for (index_t f = 0; f < f2.rows(); ++f)
+    for (int c = 0; c < 3; ++c) f2(f, c) = static_cast<std::int32_t>(perm[static_cast<std::size_t>(faces(f, c))]);
+  CHECK_THAT(mesh::signed_volume(shuffled.rowwise(), f2.rowwise()), WithinRel(volume, 1e-12));
 }

@@ -1,0 +1,114 @@
+// mbk anthropometry end to end on the procedural body (rest pose): the JSON holds every
+// measurement with its unit, agrees with the mesh it writes (re-read: closed, same volume, same
+// stature), and the weight is near the ANSUR II mean man's; usage errors exit 2 and write
+// nothing; an unwritable output exits 1.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+
+#include "mbk/io/json.hpp"
+#include "mbk/io/mesh_obj.hpp"
+#include "mbk/mesh/mass_properties.hpp"
+#include "mbk/mesh/topology.hpp"
+#include "support/run_cli.hpp"
+
+namespace fs = std::filesystem;
+using Catch::Matchers::WithinRel;
+using mbk::test::run_cli;
+
+TEST_CASE("anthropometry --rest-pose --body procedural writes every measurement and the mesh", "[cli][anthropometry]") {
+  const fs::path dir = mbk::test::temp_dir("anthropometry");
+  const auto json_path = dir / "a.json", obj_path = dir / "a.obj";
+  const auto r = run_cli({"anthropometry", "--rest-pose", "--body", "procedural", "--stature", "1.756", "--sex", "m",
+                          "--age", "30", "--out", json_path.string(), "--mesh", obj_path.string()});
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  const auto j = mbk::io::read_json(json_path);
+  CHECK(j["body"] == "procedural");
+  CHECK(j["source"] == "rest_pose");
+  CHECK(j["frame"].is_null());
+  CHECK(j["fit"].is_null());
+  CHECK(j["shape"]["names"].size() == 4);
+  CHECK(j["warnings"].empty());
+  CHECK_THAT(j["height_m"].get<double>(), WithinRel(1.756, 0.01));
+  CHECK_THAT(j["weight_kg"].get<double>(), WithinRel(85.5, 0.03));  // ANSUR II mean man, default model
+  CHECK(j["weight_model"]["model"] == "density_only");
+  CHECK(j["weight_model"]["sex"] == "m");
+  for (const char* name : {"head", "neck", "chest", "waist", "wrist", "forearm", "thigh", "calf", "ankle"}) {
+    CAPTURE(name);
+    const auto& c = j[std::string(name) + "_circumference_m"];
+    REQUIRE(c.is_number());
+    CHECK(c.get<double>() > 0.1);
+    CHECK(c.get<double>() < 1.5);
+  }
+  for (const char* key : {"shoulder_width_m", "arm_length_m", "torso_length_m", "volume_m3", "torso_weight_kg",
+                          "left_arm_weight_kg", "right_arm_weight_kg"}) {
+    CAPTURE(key);
+    REQUIRE(j[key].is_number());
+    CHECK(j[key].get<double>() > 0);
+  }
+  REQUIRE(j["segments"].size() == 15);
+  double mass = 0;
+  for (const auto& s : j["segments"]) {
+    mass += s["mass_kg"].get<double>();
+    CHECK(s["inertia_kg_m2"].size() == 3);
+  }
+  CHECK_THAT(mass, WithinRel(j["weight_kg"].get<double>(), 1e-12));
+  // The mesh written is the one measured: closed, same volume, spanning the stature.
+  const auto obj = mbk::io::read_obj(obj_path);
+  const auto tri = obj.triangles();
+  CHECK(mbk::mesh::check_closed_manifold(tri.rowwise(), obj.vertices.rows()).ok());
+  CHECK_THAT(mbk::mesh::signed_volume(obj.vertices.rowwise(), tri.rowwise()), WithinRel(j["volume_m3"].get<double>(), 1e-12));
+  CHECK_THAT(obj.vertices.col(2).maxCoeff() - obj.vertices.col(2).minCoeff(), WithinRel(1.756, 1e-12));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("anthropometry: the weight model and the subject change the weight, not the geometry", "[cli][anthropometry]") {
+  const fs::path dir = mbk::test::temp_dir("anthropometry");
+  const auto a = dir / "a.json", b = dir / "b.json";
+  REQUIRE(run_cli({"anthropometry", "--rest-pose", "--body", "procedural", "--sex", "f", "--out", a.string()}).status == 0);
+  REQUIRE(run_cli({"anthropometry", "--rest-pose", "--body", "procedural", "--sex", "f", "--age", "50", "--weight-model",
+                   "body_fat", "--out", b.string()})
+              .status == 0);
+  const auto ja = mbk::io::read_json(a), jb = mbk::io::read_json(b);
+  CHECK(ja["volume_m3"] == jb["volume_m3"]);
+  CHECK(ja["waist_circumference_m"] == jb["waist_circumference_m"]);
+  CHECK(jb["weight_model"]["model"] == "body_fat");
+  CHECK(jb["weight_model"]["age_years_used"] == 50);
+  CHECK(jb["weight_model"]["body_fat_percent"].get<double>() > 20);
+  CHECK(ja["weight_model"]["body_fat_percent"].is_null());  // not estimated: null, never 0
+  CHECK(ja["weight_kg"] != jb["weight_kg"]);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("anthropometry usage errors exit 2 and write nothing; an unwritable output exits 1", "[cli][anthropometry]") {
+  const fs::path dir = mbk::test::temp_dir("anthropometry");
+  const auto out = (dir / "a.json").string();
+  struct bad {
+    std::vector<std::string> args;
+    const char* message;
+  };
+  const bad cases[] = {
+      {{"anthropometry", "--body", "procedural", "--out", out}, "exactly one of --trc"},
+      {{"anthropometry", "--rest-pose", "--trc", "x.trc", "--body", "procedural", "--out", out}, "exactly one of --trc"},
+      {{"anthropometry", "--rest-pose", "--out", out}, "missing --body"},
+      {{"anthropometry", "--rest-pose", "--body", "procedural"}, "missing --out"},
+      {{"anthropometry", "--rest-pose", "--body", "procedural", "--out", (dir / "a.txt").string()}, "expected a .json"},
+      {{"anthropometry", "--rest-pose", "--body", "smplx:model.npz", "--out", out}, "not in mbk yet"},
+      {{"anthropometry", "--rest-pose", "--body", "robot", "--out", out}, "expected procedural"},
+      {{"anthropometry", "--trc", "x.trc", "--body", "procedural", "--out", out}, "fitting"},
+      {{"anthropometry", "--rest-pose", "--body", "procedural", "--sex", "x", "--out", out}, "--sex"},
+      {{"anthropometry", "--rest-pose", "--body", "procedural", "--stature", "17", "--out", out}, "--stature"},
+      {{"anthropometry", "--rest-pose", "--body", "procedural", "--age", "-1", "--out", out}, "--age"},
+  };
+  for (const auto& c : cases) {
+    CAPTURE(c.args);
+    const auto r = run_cli(c.args);
+    CHECK(r.status == 2);
+    CHECK_THAT(r.err, Catch::Contains(c.message));
+    CHECK_FALSE(fs::exists(out));
+  }
+  const auto r = run_cli({"anthropometry", "--rest-pose", "--body", "procedural", "--out", (dir / "no/such/dir/a.json").string()});
+  CHECK(r.status == 1);
+  fs::remove_all(dir);
+}
