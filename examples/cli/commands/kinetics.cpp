@@ -1,0 +1,204 @@
+// mbk kinetics: inverse dynamics of an IK motion on an OpenSim model (OpenSim's InverseDynamicsTool):
+// generalised forces written as a .sto with OpenSim's column names, optionally measured ground
+// reactions (ExternalLoads xml + data), a hand-held load, and a JSON report of the L5/S1 load.
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "args.hpp"
+#include "command.hpp"
+#include "mbk/io/atomic_file.hpp"
+#include "mbk/io/opensim_tools.hpp"
+#include "mbk/io/osim.hpp"
+#include "mbk/io/storage_file.hpp"
+#include "mbk/kinematics/motion.hpp"
+#include "mbk/kinetics/measured_loads.hpp"
+#include "mbk/kinetics/motion_dynamics.hpp"
+#include "mbk/workload/lumbar_load.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using mbk::index_t;
+
+struct kinetics_request {
+  std::string mot, model, setup, grf, grf_setup, out, report;
+  std::string filter = "opensim";
+  double cutoff = 6.0;
+  bool cutoff_given = false;
+  double hand_load = 0.0;  ///< kg
+  std::vector<std::string> load_bodies;
+  std::string lumbar_joint = "back";
+};
+
+// A path from a setup file: relative to the setup's folder.
+std::string relative_to(const std::string& setup, const std::string& path) {
+  if (path.empty() || fs::path(path).is_absolute()) return path;
+  return (fs::path(setup).parent_path() / path).string();
+}
+
+kinetics_request parse_request(mbk::cli::arguments args, bool& help) {
+  kinetics_request r;
+  double cutoff = -1e300;
+  mbk::cli::arg_parser p(
+      "kinetics --mot IK.mot --model M.osim [--setup ID.xml] [--grf GRF.mot --grf-setup GRF.xml] "
+      "[--hand-load KG --load-body B ...] --out loads.sto [--report report.json]",
+      "Inverse dynamics of a motion (OpenSim's InverseDynamicsTool): the coordinates are low-pass\n"
+      "filtered and differentiated (--filter opensim: OpenSim's padding, 3rd-order IIR and quintic\n"
+      "spline; butterworth-spline / butterworth-central: zero-lag 4th-order Butterworth then a cubic\n"
+      "spline or central differences), and the generalised forces are written as <coordinate>_moment\n"
+      "or <coordinate>_force columns, time first, at OpenSim's frames. Without ground reactions the\n"
+      "whole-body requirement appears in the root joint's residuals. --setup reads an\n"
+      "InverseDynamicsTool setup (model, motion, external loads, cut-off, time range; paths relative to\n"
+      "it); explicit options override it. --hand-load KG adds a carried mass split evenly between the\n"
+      "--load-body bodies, moving with their origins (force m (g - a)). --report writes the L5/S1 disc\n"
+      "compression and shear (single-equivalent-muscle model, NIOSH limits) from the --lumbar-joint\n"
+      "reaction, in that joint's child body frame (x anterior, y up).");
+  p.option("mot", "IK.mot", "coordinates (an IK result)", &r.mot);
+  p.option("model", "M.osim", "OpenSim model", &r.model);
+  p.option("setup", "ID.xml", "OpenSim InverseDynamicsTool setup", &r.setup);
+  p.option("grf", "GRF.mot", "measured external loads data", &r.grf);
+  p.option("grf-setup", "GRF.xml", "OpenSim ExternalLoads document for --grf", &r.grf_setup);
+  p.choice("filter", {"opensim", "butterworth-spline", "butterworth-central"}, "coordinate differentiation (default opensim)",
+           &r.filter);
+  p.option("cutoff", "HZ", "low-pass cut-off for the coordinates (default: the setup's, else 6; < 0: none)", &cutoff);
+  p.option("hand-load", "KG", "carried mass (kg)", &r.hand_load);
+  p.option("load-body", "B", "body carrying the hand load (repeat for several)", &r.load_bodies);
+  p.option("lumbar-joint", "J", "joint whose reaction is the L5/S1 load (default back)", &r.lumbar_joint);
+  p.option("out", "loads.sto", "generalised forces (required)", &r.out);
+  p.option("report", "report.json", "L5/S1 load summary", &r.report);
+  help = !p.parse(args);
+  if (help) return r;
+  if (cutoff != -1e300) {
+    r.cutoff = cutoff;
+    r.cutoff_given = true;
+  }
+  if (r.out.empty()) throw mbk::cli::usage_error("missing --out loads.sto");
+  if (r.grf.empty() != r.grf_setup.empty() && r.setup.empty())
+    throw mbk::cli::usage_error("--grf and --grf-setup go together");
+  if (r.hand_load < 0 || (r.hand_load > 0 && r.load_bodies.empty()))
+    throw mbk::cli::usage_error("--hand-load: expected a mass >= 0 kg and at least one --load-body");
+  return r;
+}
+
+// The loads of a frame: the measured ones (if any) plus the carried mass.
+struct frame_loads {
+  const mbk::kinetics::measured_loads* measured = nullptr;
+  std::vector<index_t> carriers;
+  double carried_mass = 0;
+  Eigen::Vector3d gravity;
+
+  template <class Kinematics>
+  void evaluate(double t, const Kinematics& kin, std::vector<mbk::kinetics::external_load<double>>& out) const {
+    out.clear();
+    if (measured) measured->evaluate(t, kin, out);
+    for (const index_t b : carriers) {
+      const auto& p = kin.body_pose[static_cast<std::size_t>(b)].p;
+      const Eigen::Vector3d a(p[0].dd, p[1].dd, p[2].dd), at(p[0].v, p[1].v, p[2].v);
+      out.push_back({b, carried_mass / double(carriers.size()) * (gravity - a), at, Eigen::Vector3d::Zero()});
+    }
+  }
+};
+
+int kinetics_command(mbk::cli::arguments args) {
+  bool help = false;
+  kinetics_request r = parse_request(args, help);
+  if (help) return 0;
+  std::optional<double> t0, t1;
+  if (!r.setup.empty()) {
+    const auto s = mbk::io::read_inverse_dynamics_setup(r.setup);
+    if (r.model.empty()) r.model = relative_to(r.setup, s.model_file);
+    if (r.mot.empty()) r.mot = relative_to(r.setup, s.coordinates_file);
+    if (r.grf_setup.empty()) r.grf_setup = relative_to(r.setup, s.external_loads_file);
+    if (!r.cutoff_given) r.cutoff = s.lowpass_cutoff_frequency_for_coordinates;
+    t0 = s.time_start;
+    t1 = s.time_end;
+  }
+  if (r.model.empty()) throw mbk::cli::usage_error("missing --model M.osim (or a --setup naming one)");
+  if (r.mot.empty()) throw mbk::cli::usage_error("missing --mot IK.mot (or a --setup naming one)");
+
+  const auto model = mbk::io::read_osim(r.model);
+  const Eigen::Vector3d gravity = mbk::io::read_osim_gravity(r.model);
+  const mbk::Storage motion = mbk::io::read_storage(r.mot);
+  const mbk::MatXRowMajor<double> q = mbk::kinematics::storage_to_motion(model, motion, false);
+  const std::vector<double> times(motion.times().begin(), motion.times().end());
+  const std::vector<double> ones(static_cast<std::size_t>(q.cols()), 1.0);
+  mbk::kinetics::derivative_options o;
+  o.method = r.filter == "opensim"               ? mbk::kinetics::derivative_method::opensim
+             : r.filter == "butterworth-spline" ? mbk::kinetics::derivative_method::butterworth_spline
+                                                : mbk::kinetics::derivative_method::butterworth_central;
+  o.cutoff = r.cutoff;
+  const mbk::kinetics::coordinate_trajectories traj(times, q, ones, o);
+
+  std::optional<mbk::kinetics::measured_loads> measured;
+  if (!r.grf_setup.empty()) {
+    const auto spec = mbk::io::read_external_loads(r.grf_setup);
+    if (r.grf.empty()) r.grf = relative_to(r.grf_setup, spec.datafile);
+    if (r.grf.empty()) throw mbk::cli::usage_error(r.grf_setup + " names no datafile: give --grf GRF.mot");
+    measured.emplace(mbk::io::resolve_external_forces(model, spec, r.grf_setup), mbk::io::read_storage(r.grf), r.grf);
+  }
+  frame_loads loads{measured ? &*measured : nullptr, {}, r.hand_load, gravity};
+  for (const auto& name : r.load_bodies) {
+    const auto b = model.find_body(name);
+    if (!b) throw mbk::cli::usage_error("--load-body: no body '" + name + "' in " + r.model);
+    loads.carriers.push_back(*b);
+  }
+
+  const std::optional<index_t> lumbar = r.report.empty() ? std::nullopt : model.find_joint(r.lumbar_joint);
+  if (!r.report.empty() && !lumbar)
+    throw mbk::cli::usage_error("--lumbar-joint: no joint '" + r.lumbar_joint + "' in " + r.model);
+  const std::vector<double> frames =
+      traj.frames_between(t0.value_or(times.front()), t1.value_or(times.back()));
+  nlohmann::json series = nlohmann::json::array();
+  double peak = -1, peak_time = 0;
+  const auto per_frame = [&](std::size_t i, const mbk::kinetics::dynamics_workspace<double>& ws) {
+    if (!lumbar) return;
+    // The joint's reaction on its child (the upper body) in the child's frame.
+    const auto j = static_cast<std::size_t>(*lumbar);
+    const index_t child = model.tree(*lumbar).child;
+    Eigen::Matrix3d R;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) R(a, b) = ws.kinematics.body_pose[static_cast<std::size_t>(child)].R(a, b).v;
+    const auto load = mbk::workload::lumbar_disc_load(R.transpose() * ws.joint_force[j], R.transpose() * ws.joint_moment[j]);
+    series.push_back({{"time", frames[i]},
+                      {"compression", load.compression},
+                      {"shear_anteroposterior", load.shear_anteroposterior},
+                      {"shear_lateral", load.shear_lateral},
+                      {"extensor_moment", load.extensor_moment}});
+    if (load.compression > peak) {
+      peak = load.compression;
+      peak_time = frames[i];
+    }
+  };
+  const mbk::Storage out = mbk::kinetics::inverse_dynamics_over_time(model, traj, frames, loads, gravity, per_frame);
+  mbk::io::storage_header h;
+  h.name = "Inverse Dynamics";
+  mbk::io::write_storage(r.out, out, h);
+  std::cerr << "wrote " << r.out << " (" << out.rows() << " frames, " << out.columns() << " generalised forces)\n";
+  if (!r.report.empty()) {
+    const int zone = mbk::workload::niosh_compression_zone(peak);
+    nlohmann::json rep{{"model", r.model},
+                       {"motion", r.mot},
+                       {"lumbar_joint", r.lumbar_joint},
+                       {"extensor_moment_arm_m", mbk::workload::lumbar_model{}.extensor_moment_arm},
+                       {"niosh_action_limit_N", mbk::workload::niosh_action_limit},
+                       {"niosh_maximum_permissible_limit_N", mbk::workload::niosh_maximum_permissible_limit},
+                       {"peak_compression_N", peak},
+                       {"peak_time_s", peak_time},
+                       {"niosh_zone", zone},
+                       {"niosh_assessment", std::string(mbk::workload::niosh_zone_text(zone))},
+                       {"frames", series}};
+    mbk::io::write_file_atomically(r.report, rep.dump(2) + "\n");
+    std::cerr << "wrote " << r.report << " (peak L5/S1 compression " << peak << " N at " << peak_time << " s)\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+MBK_CLI_COMMAND("kinetics", "inverse dynamics of an IK motion (OpenSim's InverseDynamicsTool), hand loads, L5/S1 load",
+                kinetics_command);
