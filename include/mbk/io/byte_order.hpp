@@ -42,4 +42,22 @@ void append_le(std::string& out, T v) {
   out.append(b, sizeof(T));
 }
 
+/// The big-endian T stored at p (network order: PNG, zlib headers).
+template <class T>
+[[nodiscard]] T load_be(const char* p) noexcept {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  if constexpr (std::endian::native == std::endian::little) v = byteswap_value(v);
+  return v;
+}
+
+/// Appends v to out as big-endian bytes.
+template <class T>
+void append_be(std::string& out, T v) {
+  if constexpr (std::endian::native == std::endian::little) v = byteswap_value(v);
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  out.append(b, sizeof(T));
+}
+
 }  // namespace mbk::io

@@ -26,6 +26,7 @@
 #include "mbk/core/error.hpp"
 #include "mbk/core/image.hpp"
 #include "mbk/io/atomic_file.hpp"
+#include "mbk/io/byte_order.hpp"
 
 namespace mbk::io {
 
@@ -33,13 +34,9 @@ namespace png_detail {
 
 inline constexpr std::array<unsigned char, 8> signature{0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
 
-inline std::uint32_t load_be32(const unsigned char* p) noexcept {
-  return (std::uint32_t(p[0]) << 24) | (std::uint32_t(p[1]) << 16) | (std::uint32_t(p[2]) << 8) | std::uint32_t(p[3]);
-}
+inline std::uint32_t load_be32(const unsigned char* p) noexcept { return load_be<std::uint32_t>(reinterpret_cast<const char*>(p)); }
 
-inline void append_be32(std::string& out, std::uint32_t v) {
-  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<char>((v >> shift) & 0xFFu));
-}
+inline void append_be32(std::string& out, std::uint32_t v) { append_be(out, v); }
 
 inline void append_chunk(std::string& out, std::string_view type, std::string_view data) {
   append_be32(out, static_cast<std::uint32_t>(data.size()));
