@@ -194,14 +194,17 @@ void BM_ReadNpy(benchmark::State& state) {
 }
 BENCHMARK(BM_ReadNpy)->Unit(benchmark::kMillisecond);
 
+/// Arg 0: durability::synced (fsync before the rename, the default), 1: durability::unsynced
+/// (rename only, as np.save, which does not fsync either).
 void BM_WriteNpy(benchmark::State& state) {
   const mbk::ndarray<double> a = mbk::io::read_npy(npy_path()).get<double>();
   const fs::path out = fs::temp_directory_path() / "mbk_bench_out.npy";
-  for (auto _ : state) mbk::io::write_npy(out, a);
+  const auto d = state.range(0) == 0 ? mbk::io::durability::synced : mbk::io::durability::unsynced;
+  for (auto _ : state) mbk::io::write_npy(out, a, d);
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * fs::file_size(out)));
   fs::remove(out);
 }
-BENCHMARK(BM_WriteNpy)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WriteNpy)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -16,7 +16,8 @@ Work compared (the same inputs on both sides):
     skiprows=<header lines>) after scanning for endheader, as Pose2Sim and OpenCap's utilities do,
     and the header text then DataFrame.to_csv, against mbk::io::read_storage / write_storage.
   * NPY read / write: a 10,000 x 192 float64 array, numpy.load / numpy.save against
-    mbk::io::read_npy / write_npy.
+    mbk::io::read_npy / write_npy (with fsync before the rename, the default, and without:
+    io::durability::unsynced; np.save does not fsync).
 Times are the best of several repetitions, as process CPU time (Python: time.process_time; mbk:
 Google Benchmark's CPU time per iteration) and wall time. Ratio = Python time / mbk time, on CPU
 time: on a shared machine wall time mostly measures the other processes.
@@ -174,7 +175,8 @@ def main():
     rows.append(("MOT write, repr digits", py_mot_write, mbk["BM_WriteMot/0"], 0))
     rows.append(("MOT write, 17 significant digits", py_mot_write, mbk["BM_WriteMot/17"], 0))
     rows.append(("NPY read, 10,000 x 192 float64", py_npy_read, mbk["BM_ReadNpy"], 0))
-    rows.append(("NPY write, 10,000 x 192 float64", py_npy_write, mbk["BM_WriteNpy"], 0))
+    rows.append(("NPY write, fsync + rename (default)", py_npy_write, mbk["BM_WriteNpy/0"], 0))
+    rows.append(("NPY write, rename only (unsynced)", py_npy_write, mbk["BM_WriteNpy/1"], 0))
     load = os.getloadavg()[0]
     print(f"load average {load:.1f} on {os.cpu_count()} cores; ratio = python / mbk, on CPU time "
           "(wall time in parentheses; it is only meaningful on an idle machine)")

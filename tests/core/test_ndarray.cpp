@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <limits>
+#include <span>
+#include <vector>
 
 #include "mbk/core/ndarray.hpp"
 
@@ -28,6 +30,27 @@ TEST_CASE("ndarray holds product-of-shape elements in row-major order", "[ndarra
   const index_t big = std::numeric_limits<index_t>::max() / 2;
   CHECK_THROWS_AS(ndarray<float>(std::vector<index_t>{big, big}), mbk::invalid_argument);
   CHECK_THROWS_AS(ndarray<int>(std::vector<index_t>{2, 2}, std::vector<int>(3)), mbk::invalid_argument);
+}
+
+TEST_CASE("ndarray storage: fill, copy from data, uninitialized", "[ndarray]") {
+  // The storage's allocator skips zero-fill only for uninitialized(): the other constructors
+  // still give the fill value or a copy of the data.
+  const ndarray<std::int64_t> zeros(std::vector<index_t>{3, 5});
+  for (auto v : zeros.data()) CHECK(v == 0);
+  const std::vector<double> values = {1, 2, 3, 4, 5, 6};
+  const ndarray<double> copied(std::vector<index_t>{2, 3}, values);
+  CHECK(copied({1, 0}) == 4);
+  CHECK(ndarray<double>(std::vector<index_t>{3, 2}, std::span<const double>(values)).data()[5] == 6);
+  ndarray<float> u = ndarray<float>::uninitialized({4, 0, 2});
+  CHECK(u.size() == 0);
+  u = ndarray<float>::uninitialized({2, 2});
+  CHECK(u.shape() == std::vector<index_t>{2, 2});
+  CHECK(u.size() == 4);
+  CHECK_THROWS_AS(ndarray<float>::uninitialized({-1}), mbk::invalid_argument);
+  // cast() builds its result through uninitialized(): every element is written.
+  const ndarray<float> f = copied.cast<float>();
+  CHECK(f.shape() == copied.shape());
+  CHECK(f({1, 2}) == 6.0f);
 }
 
 TEST_CASE("ndarray Eigen views share its memory", "[ndarray]") {

@@ -121,6 +121,65 @@ TEST_CASE("write_npy then read_npy returns the same array, for random shapes and
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("read_npy reads a file in place to exactly what parse_npy makes of its bytes", "[npy]") {
+  // read_npy takes another route than parse_npy (pread of the header, then of the data straight
+  // into the array): both must agree bit for bit, also for a header longer than its first read
+  // (4096 bytes) and for unsynced writes.
+  const auto dir = mbk::test::temp_dir("npy_file");
+  auto same = [](const any_ndarray& a, const any_ndarray& b) {
+    if (a.type() != b.type() || a.shape() != b.shape()) return false;
+    return a.visit([&](const auto& x) {
+      using T = typename std::decay_t<decltype(x)>::value_type;
+      const auto y = b.get<T>().data();
+      return std::memcmp(x.data().data(), y.data(), y.size_bytes()) == 0;
+    });
+  };
+  std::string long_header("\x93NUMPY\x02\x00", 8);
+  {
+    std::string dict = "{'descr': '<f8', 'fortran_order': False, 'shape': (3, 2), }";
+    dict.append(5000 - dict.size() - 12 - 1, ' ');
+    dict += '\n';
+    const auto n = static_cast<std::uint32_t>(dict.size());
+    for (int i = 0; i < 4; ++i) long_header += static_cast<char>((n >> (8 * i)) & 0xFF);
+    long_header += dict;
+    long_header += std::string(reinterpret_cast<const char*>(ref::f64_3x2_values), sizeof(ref::f64_3x2_values));
+  }
+  for (const std::string& file : {bytes(ref::f64_2x3), bytes(ref::f32_4), bytes(ref::i32_2x2x2), bytes(ref::i64_scalar),
+                                  bytes(ref::f64_empty_0x3), bytes(ref::f64_3x2_v2), bytes(ref::f64_3x2_v3),
+                                  long_header}) {
+    CAPTURE(file.size());
+    mbk::io::write_file_atomically(dir / "f.npy", file, mbk::io::durability::unsynced);
+    const any_ndarray parsed = mbk::io::parse_npy(file, "f.npy");
+    CHECK(same(mbk::io::read_npy(dir / "f.npy"), parsed));
+  }
+  SECTION("a long header is read whole") {
+    mbk::io::write_file_atomically(dir / "long.npy", long_header);
+    const any_ndarray a = mbk::io::read_npy(dir / "long.npy");
+    CHECK(a.shape() == std::vector<index_t>{3, 2});
+    CHECK(same_bits(a.get<double>().data(), ref::f64_3x2_values));
+  }
+  SECTION("every truncated file on disk is a parse_error naming the file") {
+    const std::string good = bytes(ref::f64_2x3);
+    for (std::size_t n = 0; n < good.size(); ++n) {
+      CAPTURE(n);
+      mbk::io::write_file_atomically(dir / "cut.npy", good.substr(0, n), mbk::io::durability::unsynced);
+      CHECK(parse_failure([&] { (void)mbk::io::read_npy(dir / "cut.npy"); }).file() == (dir / "cut.npy").string());
+    }
+  }
+  SECTION("a folder or a missing file is an io_error") {
+    CHECK_THROWS_AS(mbk::io::read_npy(dir), mbk::io_error);
+    CHECK_THROWS_AS(mbk::io::read_npy(dir / "absent.npy"), mbk::io_error);
+  }
+  SECTION("unsynced writes round-trip like synced ones") {
+    ndarray<double> a = ndarray<double>::uninitialized({7, 3});
+    for (std::size_t i = 0; i < a.data().size(); ++i) a.data()[i] = 0.5 * static_cast<double>(i) - 3;
+    mbk::io::write_npy(dir / "u.npy", a, mbk::io::durability::unsynced);
+    CHECK(mbk::io::read_npy(dir / "u.npy").get<double>() == a);
+    CHECK(mbk::io::format_npy(a) == mbk::io::read_file(dir / "u.npy"));
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("unsupported NPY files raise parse_error naming the field", "[npy][bad-input]") {
   struct bad_case {
     std::string name, file, field, message;

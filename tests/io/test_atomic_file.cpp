@@ -113,6 +113,22 @@ TEST_CASE("folder_reader reads files by name and names the one it cannot read", 
   fs::remove_all(dir);
 }
 
+TEST_CASE("unsynced atomic writes replace the file whole, like synced ones", "[io][atomic]") {
+  // durability only decides whether commit() waits for the disk: the visible result is the same.
+  const fs::path dir = mbk::test::temp_dir("unsynced");
+  mbk::io::write_file_atomically(dir / "f.txt", "first", mbk::io::durability::unsynced);
+  mbk::io::write_file_atomically(dir / "f.txt", std::string(70000, 'x'), mbk::io::durability::unsynced);
+  CHECK(mbk::io::read_file(dir / "f.txt") == std::string(70000, 'x'));
+  CHECK(count_entries(dir) == 1u);
+  {
+    mbk::io::atomic_file_writer w(dir / "g.txt", mbk::io::durability::unsynced);
+    w.write("never committed");
+  }
+  CHECK(!fs::exists(dir / "g.txt"));
+  CHECK(count_entries(dir) == 1u);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("batch_file_reader gives every file's exact bytes in order, through io_uring or not", "[io][batch]") {
   // Random folders: more files than one batch, sizes from 0 to past a slot's buffer (the plain
   // path re-reads those), exactly one buffer long. Both modes must give the written bytes.

@@ -5,12 +5,18 @@
 // Eigen. any_ndarray holds an ndarray of whichever element type a file declared.
 //
 // Class invariant: data().size() == product of shape() (1 for rank 0), every extent >= 0.
+//
+// Storage is a std::vector whose allocator default-initialises instead of value-initialising, so
+// ndarray<T>::uninitialized(shape) costs no zero-fill: a reader that overwrites every element
+// (io::read_npy reads the file straight into the array) saves a full pass over the memory, which
+// for a 15 MB array is more than the read itself (docs/performance.md, NPY).
 
 #include <Eigen/Core>
 #include <concepts>
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -68,6 +74,27 @@ template <ndarray_element T>
   return n;
 }
 
+namespace detail {
+/// std::allocator, except that a value-initialising construct (vector::resize(n)) leaves
+/// trivial elements uninitialised; every other construct is std::allocator's.
+template <class T>
+struct default_init_allocator : std::allocator<T> {
+  using std::allocator<T>::allocator;
+  template <class U>
+  struct rebind {
+    using other = default_init_allocator<U>;
+  };
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+}  // namespace detail
+
 template <ndarray_element T>
 class ndarray {
  public:
@@ -86,11 +113,23 @@ class ndarray {
     data_.assign(static_cast<std::size_t>(checked_size(shape_)), fill);
   }
 
-  /// Array of the given shape holding `data` (row-major); data.size() must match the shape.
-  ndarray(shape_type shape, std::vector<T> data) : shape_(std::move(shape)), data_(std::move(data)) {
+  /// Array of the given shape holding a copy of `data` (row-major); data.size() must match the
+  /// shape.
+  ndarray(shape_type shape, std::span<const T> data) : shape_(std::move(shape)) {
     const index_t n = checked_size(shape_);
-    MBK_EXPECTS(static_cast<index_t>(data_.size()) == n, "data.size()", data_.size(),
+    MBK_EXPECTS(static_cast<index_t>(data.size()) == n, "data.size()", data.size(),
                 "expected the product of the shape (" + std::to_string(n) + ")");
+    data_.assign(data.begin(), data.end());
+  }
+  ndarray(shape_type shape, const std::vector<T>& data) : ndarray(std::move(shape), std::span<const T>(data)) {}
+
+  /// Array of the given shape whose elements are left uninitialised, for a caller that writes
+  /// every one of them before reading any (no zero-fill pass).
+  [[nodiscard]] static ndarray uninitialized(shape_type shape) {
+    ndarray a;
+    a.shape_ = std::move(shape);
+    a.data_.resize(static_cast<std::size_t>(checked_size(a.shape_)));
+    return a;
   }
 
   /// Copy of an Eigen matrix as a rank-2 array (rows, cols) in row-major order.
@@ -145,9 +184,10 @@ class ndarray {
   /// exact; int64 -> float64 rounds above 2^53, narrowing conversions round or truncate.
   template <ndarray_element U>
   [[nodiscard]] ndarray<U> cast() const {
-    std::vector<U> out(data_.size());
-    for (std::size_t i = 0; i < data_.size(); ++i) out[i] = static_cast<U>(data_[i]);
-    return ndarray<U>(shape_, std::move(out));
+    ndarray<U> out = ndarray<U>::uninitialized(shape_);
+    const std::span<U> dst = out.data();
+    for (std::size_t i = 0; i < data_.size(); ++i) dst[i] = static_cast<U>(data_[i]);
+    return out;
   }
 
   friend bool operator==(const ndarray&, const ndarray&) = default;
@@ -184,7 +224,7 @@ class ndarray {
   }
 
   shape_type shape_;
-  std::vector<T> data_;
+  std::vector<T, detail::default_init_allocator<T>> data_;
 };
 
 /// An ndarray of any supported element type, as read from a file whose dtype is only known at

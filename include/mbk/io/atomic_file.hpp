@@ -179,14 +179,32 @@ class folder_reader {
   return std::string(read_file_bytes(path).view());
 }
 
+/// What a committed atomic write survives. Either way a reader never sees a truncated or
+/// half-written file: the content goes to a temporary file that rename(2) puts in place whole.
+enum class durability {
+  /// fsync(2) before rename(2) (the default): once commit() returns, the new content survives a
+  /// power loss or a kernel crash too.
+  synced,
+  /// rename(2) without fsync: a run that is killed or fails still leaves the previous file or the
+  /// complete new one (the rename happens only after the last write, and rename is atomic), but
+  /// after a power loss or kernel crash within the next few seconds (the kernel's writeback
+  /// delay) the file may be the previous one, or, on a file system that does not write a
+  /// renamed file's data before the rename (ext4 mounted noauto_da_alloc, and others), empty.
+  /// For outputs that can be made again; it saves the fsync, which waits for the disk and costs
+  /// the writing process the flush of the data (NPY numbers in docs/performance.md).
+  unsynced,
+};
+
 /// A file written in pieces that appears at its path only when commit() succeeds: the pieces go
 /// to a temporary file in the destination folder, which commit() flushes to disk (fsync) and
 /// renames over the destination. rename(2) within one file system is atomic, so a reader (or a
 /// crash, or a full disk) never sees a truncated output, and a failed or abandoned write (an
 /// exception before commit()) removes the temporary and leaves any previous file untouched.
+/// With durability::unsynced, commit() skips the fsync (see durability).
 class atomic_file_writer {
  public:
-  explicit atomic_file_writer(std::filesystem::path path) : path_(std::move(path)) {
+  explicit atomic_file_writer(std::filesystem::path path, durability d = durability::synced)
+      : path_(std::move(path)), durability_(d) {
     namespace fs = std::filesystem;
     const fs::path dir = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
     std::error_code ec;
@@ -213,9 +231,9 @@ class atomic_file_writer {
     }
   }
 
-  /// Flushes the temporary file to disk and renames it over the destination.
+  /// Flushes the temporary file to disk (unless unsynced) and renames it over the destination.
   void commit() {
-    if (::fsync(fd_) != 0) fail("write failed", errno);
+    if (durability_ == durability::synced && ::fsync(fd_) != 0) fail("write failed", errno);
     const int fd = fd_;
     fd_ = -1;
     if (::close(fd) != 0) fail("write failed", errno);
@@ -239,15 +257,17 @@ class atomic_file_writer {
   }
 
   std::filesystem::path path_, tmp_;
+  durability durability_;
   int fd_ = -1;
   bool committed_ = false;
 };
 
 /// Replaces `path` by `content` atomically (atomic_file_writer: temporary file in the same folder,
-/// fsync, rename). Throws mbk::io_error naming the file on any failure; the temporary file is
-/// removed then.
-inline void write_file_atomically(const std::filesystem::path& path, std::string_view content) {
-  atomic_file_writer out(path);
+/// fsync unless unsynced, rename). Throws mbk::io_error naming the file on any failure; the
+/// temporary file is removed then.
+inline void write_file_atomically(const std::filesystem::path& path, std::string_view content,
+                                  durability d = durability::synced) {
+  atomic_file_writer out(path, d);
   out.write(content);
   out.commit();
 }

@@ -12,11 +12,14 @@
 // Bad input (not NPY, truncated, unsupported dtype, Fortran order, wrong data length) throws
 // mbk::parse_error naming the source and the header field.
 
+#include <bit>
+#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -26,6 +29,10 @@
 #include "mbk/core/ndarray.hpp"
 #include "mbk/io/atomic_file.hpp"
 #include "mbk/io/byte_order.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace mbk::io {
 
@@ -192,13 +199,85 @@ class header_parser {
   return s + ")";
 }
 
-template <ndarray_element T>
-void copy_elements_le(const char* src, std::span<T> dst) {
-  if constexpr (std::endian::native == std::endian::little) {
-    if (!dst.empty()) std::memcpy(dst.data(), src, dst.size_bytes());
-  } else {
-    for (std::size_t i = 0; i < dst.size(); ++i) dst[i] = load_le<T>(src + i * sizeof(T));
+/// Where the parts of an .npy file are: the header dict, the data, and what the data holds.
+struct layout {
+  header h;
+  std::size_t data_offset = 0;  ///< bytes before the first element
+  std::size_t count = 0;        ///< elements
+  std::size_t item = 0;         ///< bytes per element on disk
+};
+
+/// Bytes before the header dict (magic, version, length) and the dict's length, from the first
+/// bytes of a file (at least 12 of them, or all of a shorter file).
+[[nodiscard]] inline std::pair<std::size_t, std::size_t> header_extent(std::string_view head, const std::string& source) {
+  if (head.size() < magic.size() + 2 || head.substr(0, magic.size()) != magic)
+    throw parse_error(source, 0, "magic", "not an NPY file: expected the magic string \\x93NUMPY");
+  const auto major = static_cast<unsigned char>(head[6]);
+  const auto minor = static_cast<unsigned char>(head[7]);
+  if (!((major == 1 || major == 2 || major == 3) && minor == 0))
+    throw parse_error(source, 0, "version",
+                      "unsupported NPY format version " + std::to_string(major) + "." + std::to_string(minor) +
+                          "; expected 1.0, 2.0 or 3.0");
+  const std::size_t length_bytes = major == 1 ? 2 : 4;
+  const std::size_t prefix = magic.size() + 2 + length_bytes;
+  if (head.size() < prefix) throw parse_error(source, 0, "header", "truncated before the header length");
+  const std::size_t header_len =
+      major == 1 ? load_le<std::uint16_t>(head.data() + 8) : load_le<std::uint32_t>(head.data() + 8);
+  return {prefix, header_len};
+}
+
+/// The layout of a file of `file_size` bytes whose first bytes `head` hold at least the whole
+/// header; parse_error when the data length does not match the header's shape and dtype.
+[[nodiscard]] inline layout parse_layout(std::string_view head, std::size_t file_size, const std::string& source) {
+  const auto [prefix, header_len] = header_extent(head, source);
+  if (header_len > file_size - prefix)
+    throw parse_error(source, 0, "header",
+                      "truncated: the header declares " + std::to_string(header_len) + " bytes, " +
+                          std::to_string(file_size - prefix) + " remain");
+  layout l;
+  l.h = header_parser(head.substr(prefix, header_len), source).parse();
+  l.data_offset = prefix + header_len;
+  l.count = static_cast<std::size_t>(shape_product(l.h.shape));
+  l.item = l.h.uint32_on_disk ? 4 : size_of(l.h.type);
+  const std::size_t payload = file_size - l.data_offset;
+  if (l.count > std::numeric_limits<std::size_t>::max() / l.item || payload != l.count * l.item)
+    throw parse_error(source, 0, "data",
+                      "expected " + std::to_string(l.count) + " x " + std::to_string(l.item) + " bytes for shape " +
+                          shape_repr(l.h.shape) + " of " + std::string(to_string(l.h.type)) + ", found " +
+                          std::to_string(payload));
+  return l;
+}
+
+/// The array of layout `l`; fill(bytes) must write all of `bytes` with the file's data (on a
+/// little-endian host it writes straight into the array: no zero-fill, no intermediate copy).
+template <class Fill>
+[[nodiscard]] any_ndarray make_array(const layout& l, Fill&& fill) {
+  auto filled = [&]<class T>(T) -> any_ndarray {
+    ndarray<T> a = ndarray<T>::uninitialized(l.h.shape);
+    const std::span<T> dst = a.data();
+    if constexpr (std::endian::native == std::endian::little) {
+      fill(std::span<char>(reinterpret_cast<char*>(dst.data()), dst.size_bytes()));
+    } else {
+      std::vector<char> raw(dst.size_bytes());
+      fill(std::span<char>(raw));
+      for (std::size_t i = 0; i < dst.size(); ++i) dst[i] = load_le<T>(raw.data() + i * sizeof(T));
+    }
+    return a;
+  };
+  if (l.h.uint32_on_disk) {
+    std::vector<char> raw(l.count * 4);
+    fill(std::span<char>(raw));
+    ndarray<std::int64_t> a = ndarray<std::int64_t>::uninitialized(l.h.shape);
+    for (std::size_t i = 0; i < l.count; ++i) a.data()[i] = load_le<std::uint32_t>(raw.data() + 4 * i);
+    return a;
   }
+  switch (l.h.type) {
+    case element_type::float32: return filled(float{});
+    case element_type::float64: return filled(double{});
+    case element_type::int32: return filled(std::int32_t{});
+    case element_type::int64: return filled(std::int64_t{});
+  }
+  throw invalid_argument("npy: unknown element type");
 }
 
 }  // namespace detail::npy
@@ -206,55 +285,57 @@ void copy_elements_le(const char* src, std::span<T> dst) {
 /// Parses the bytes of an .npy file; `source` names it in errors (a path, or "a.npz[x.npy]").
 [[nodiscard]] inline any_ndarray parse_npy(std::string_view bytes, const std::string& source) {
   namespace d = detail::npy;
-  if (bytes.size() < d::magic.size() + 2 || bytes.substr(0, d::magic.size()) != d::magic)
-    throw parse_error(source, 0, "magic", "not an NPY file: expected the magic string \\x93NUMPY");
-  const auto major = static_cast<unsigned char>(bytes[6]);
-  const auto minor = static_cast<unsigned char>(bytes[7]);
-  if (!((major == 1 || major == 2 || major == 3) && minor == 0))
-    throw parse_error(source, 0, "version",
-                      "unsupported NPY format version " + std::to_string(major) + "." + std::to_string(minor) +
-                          "; expected 1.0, 2.0 or 3.0");
-  const std::size_t length_bytes = major == 1 ? 2 : 4;
-  const std::size_t prefix = d::magic.size() + 2 + length_bytes;
-  if (bytes.size() < prefix) throw parse_error(source, 0, "header", "truncated before the header length");
-  const std::size_t header_len =
-      major == 1 ? load_le<std::uint16_t>(bytes.data() + 8) : load_le<std::uint32_t>(bytes.data() + 8);
-  if (header_len > bytes.size() - prefix)
-    throw parse_error(source, 0, "header",
-                      "truncated: the header declares " + std::to_string(header_len) + " bytes, " +
-                          std::to_string(bytes.size() - prefix) + " remain");
-  const d::header h = d::header_parser(bytes.substr(prefix, header_len), source).parse();
-  const std::string_view payload = bytes.substr(prefix + header_len);
-  const auto count = static_cast<std::size_t>(shape_product(h.shape));
-  const std::size_t item = h.uint32_on_disk ? 4 : size_of(h.type);
-  if (count > std::numeric_limits<std::size_t>::max() / item || payload.size() != count * item)
-    throw parse_error(source, 0, "data",
-                      "expected " + std::to_string(count) + " x " + std::to_string(item) + " bytes for shape " +
-                          d::shape_repr(h.shape) + " of " + std::string(to_string(h.type)) + ", found " +
-                          std::to_string(payload.size()));
-  auto make = [&]<class T>(T) -> any_ndarray {
-    ndarray<T> a(h.shape);
-    d::copy_elements_le<T>(payload.data(), a.data());
-    return a;
-  };
-  if (h.uint32_on_disk) {
-    ndarray<std::int64_t> a(h.shape);
-    for (std::size_t i = 0; i < count; ++i) a.data()[i] = load_le<std::uint32_t>(payload.data() + 4 * i);
-    return a;
-  }
-  switch (h.type) {
-    case element_type::float32: return make(float{});
-    case element_type::float64: return make(double{});
-    case element_type::int32: return make(std::int32_t{});
-    case element_type::int64: return make(std::int64_t{});
-  }
-  throw parse_error(source, 0, "descr", "unsupported dtype");
+  const d::layout l = d::parse_layout(bytes, bytes.size(), source);
+  return d::make_array(l, [&](std::span<char> dst) {
+    if (!dst.empty()) std::memcpy(dst.data(), bytes.data() + l.data_offset, dst.size());
+  });
 }
 
 /// Reads an .npy file. Throws mbk::io_error when it cannot be read, mbk::parse_error when it is
 /// not a supported NPY file.
+///
+/// A regular file is read in place: its header with one pread(2), then the data with pread(2)
+/// straight into the new array's uninitialised storage (no mapping, no zero-fill, no copy). The
+/// size comes from fstat; a file that changes length while it is read is an io_error. Anything
+/// else (a pipe, /proc) is read whole first (read_file_bytes) and parsed.
 [[nodiscard]] inline any_ndarray read_npy(const std::filesystem::path& path) {
-  return parse_npy(read_file_bytes(path).view(), path.string());
+  namespace d = detail::npy;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw io_error(path.string() + ": cannot open for reading: " + std::strerror(errno));
+  struct closer {
+    int fd;
+    ~closer() { ::close(fd); }
+  } const guard{fd};
+  struct ::stat st {};
+  if (::fstat(fd, &st) != 0) throw io_error(path.string() + ": cannot read: " + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw io_error(path.string() + ": is a directory, expected a file");
+  if (!S_ISREG(st.st_mode)) return parse_npy(read_file_bytes(path).view(), path.string());
+  const auto size = static_cast<std::size_t>(st.st_size);
+  // pread_all(dst, offset): all of dst from the file at offset; false at a premature end.
+  auto pread_all = [&](std::span<char> dst, std::size_t offset) {
+    while (!dst.empty()) {
+      const ssize_t n = ::pread(fd, dst.data(), dst.size(), static_cast<off_t>(offset));
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) throw io_error(path.string() + ": read error: " + std::strerror(errno));
+      if (n == 0) return false;
+      dst = dst.subspan(static_cast<std::size_t>(n));
+      offset += static_cast<std::size_t>(n);
+    }
+    return true;
+  };
+  auto changed = [&] { return io_error(path.string() + ": the file changed size while it was read"); };
+  // np.save's headers are 128 bytes or a little more; one pread usually covers them.
+  std::string head(std::min<std::size_t>(size, 4096), '\0');
+  if (!pread_all(head, 0)) throw changed();
+  const auto [prefix, header_len] = d::header_extent(head, path.string());
+  if (prefix + header_len > head.size() && header_len <= size - prefix) {
+    head.resize(prefix + header_len);
+    if (!pread_all(std::span<char>(head).subspan(4096), 4096)) throw changed();
+  }
+  const d::layout l = d::parse_layout(head, size, path.string());
+  return d::make_array(l, [&](std::span<char> dst) {
+    if (!pread_all(dst, l.data_offset)) throw changed();
+  });
 }
 
 /// The header np.save (NumPy 1.24) writes for `a` (magic, version, length, dictionary, padding):
@@ -299,18 +380,19 @@ template <ndarray_element T>
   return out;
 }
 
-/// Writes `a` as an .npy file atomically (io::atomic_file_writer); on a little-endian machine the
-/// data goes from the array to the file without a copy.
+/// Writes `a` as an .npy file atomically (io::atomic_file_writer; `d` says whether commit waits
+/// for the disk, see io::durability); on a little-endian machine the data goes from the array to
+/// the file without a copy.
 template <ndarray_element T>
-void write_npy(const std::filesystem::path& path, const ndarray<T>& a) {
+void write_npy(const std::filesystem::path& path, const ndarray<T>& a, durability d = durability::synced) {
   if constexpr (std::endian::native == std::endian::little) {
-    atomic_file_writer file(path);
+    atomic_file_writer file(path, d);
     file.write(format_npy_header(a));
     const auto data = a.data();
     file.write(std::string_view(reinterpret_cast<const char*>(data.data()), data.size_bytes()));
     file.commit();
   } else {
-    write_file_atomically(path, format_npy(a));
+    write_file_atomically(path, format_npy(a), d);
   }
 }
 
