@@ -5,7 +5,9 @@
 //  - IK per frame on OpenSim's real gait trial (subject01_walk1, 73 frames at the setup's weights
 //    and coordinate tasks) with OpenSim's stopping rule at accuracy 1e-5, each frame warm-started
 //    from the previous one (the whole trial per iteration, time reported per frame);
-//  - IK per frame of the built-in model on Pose2Sim's demo (BODY_25B + augmented markers).
+//  - IK per frame of the built-in model on Pose2Sim's demo (BODY_25B + augmented markers);
+//  - with Ceres (MBK_HAVE_CERES): the gait trial's IK with the Ceres backend (same problem,
+//    same stopping rule), for comparison with the Eigen LM.
 // The gait and demo data come from ../shared/data (MBK_SHARED_DATA_DIR); without it those
 // benchmarks report an error and are skipped.
 #include <benchmark/benchmark.h>
@@ -18,6 +20,9 @@
 #include "mbk/io/trc.hpp"
 #include "mbk/kinematics/builtin_model.hpp"
 #include "mbk/kinematics/inverse_kinematics.hpp"
+#if MBK_HAVE_CERES
+#include "mbk/ceres/inverse_kinematics.hpp"
+#endif
 
 namespace {
 
@@ -59,11 +64,12 @@ void BM_FkJacobian_Gait2354(benchmark::State& state) {
 void BM_FkJacobian_Builtin(benchmark::State& state) { fk_and_jacobians(state, kin::builtin_full_body_model()); }
 
 /// Solves frames of `data` in order per iteration; reports time per frame.
+template <class Minimiser = kin::eigen_lm_minimiser>
 void solve_trial(benchmark::State& state, const kin::ik_solver& s, const mbk::MarkerTrajectory& data, mbk::index_t first,
-                 mbk::index_t last, const kin::ik_options& opt) {
+                 mbk::index_t last, const kin::ik_options& opt, const Minimiser& minimise = {}) {
   double iterations = 0;
   for (auto _ : state) {
-    const auto t = kin::solve_trajectory(s, data, first, last, opt);
+    const auto t = kin::solve_trajectory(s, data, first, last, opt, {}, minimise);
     for (const auto& r : t.reports) iterations += r.solver.iterations;
     benchmark::DoNotOptimize(t.coordinates.data());
   }
@@ -75,7 +81,8 @@ void solve_trial(benchmark::State& state, const kin::ik_solver& s, const mbk::Ma
       benchmark::Counter(frames / 1e3, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
-void BM_IK_Gait2354_Walk(benchmark::State& state) {
+template <class Minimiser = kin::eigen_lm_minimiser>
+void ik_gait_walk(benchmark::State& state, const Minimiser& minimise = {}) {
   if (!std::filesystem::exists(shared(kGaitDir))) return state.SkipWithError("../shared/data absent");
   const auto setup = mbk::io::read_ik_setup(shared(kGaitDir + "subject01_Setup_IK.xml"));
   const kin::model m = mbk::io::read_osim(setup.model_file);
@@ -84,8 +91,13 @@ void BM_IK_Gait2354_Walk(benchmark::State& state) {
   const auto [first, last] = kin::frames_in_time_range(trc, setup.time_range);
   kin::ik_options opt;
   opt.accuracy = 1e-5;
-  solve_trial(state, s, trc, first, last, opt);
+  solve_trial(state, s, trc, first, last, opt, minimise);
 }
+
+void BM_IK_Gait2354_Walk(benchmark::State& state) { ik_gait_walk(state); }
+#if MBK_HAVE_CERES
+void BM_IK_Gait2354_Walk_Ceres(benchmark::State& state) { ik_gait_walk(state, mbk::ceres_backend::ik_minimiser{}); }
+#endif
 
 void BM_IK_Builtin_Pose2SimDemo(benchmark::State& state) {
   if (!std::filesystem::exists(shared(kDemoTrc))) return state.SkipWithError("../shared/data absent");
@@ -100,6 +112,9 @@ void BM_IK_Builtin_Pose2SimDemo(benchmark::State& state) {
 BENCHMARK(BM_FkJacobian_Gait2354)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FkJacobian_Builtin)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IK_Gait2354_Walk)->Unit(benchmark::kMillisecond);
+#if MBK_HAVE_CERES
+BENCHMARK(BM_IK_Gait2354_Walk_Ceres)->Unit(benchmark::kMillisecond);
+#endif
 BENCHMARK(BM_IK_Builtin_Pose2SimDemo)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

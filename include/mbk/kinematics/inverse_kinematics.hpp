@@ -354,11 +354,24 @@ inline bool is_root_parameter(const ik_solver& s, index_t k) {
 }
 }  // namespace detail
 
+/// The default minimiser of solve_frame: optim::levenberg_marquardt on Eigen. A minimiser is
+/// called as minimise(problem, p, w, lm_options, bounds) -> optim::lm_summary, minimises
+/// 1/2 |r(p)|^2 of the problem from p within the bounds (a parameter with lower == upper is
+/// held), stops at lm_options' gradient tolerance and leaves the result in p (ceres/
+/// inverse_kinematics.hpp has the Ceres one).
+struct eigen_lm_minimiser {
+  optim::lm_summary operator()(const detail::ik_least_squares& problem, VecX<double>& p, ik_workspace& w,
+                               const optim::lm_options& lm, const optim::box_bounds& bounds) const {
+    return optim::levenberg_marquardt(problem, p, w.lm, lm, &bounds);
+  }
+};
+
 /// Solves one frame. `observations` has one row per observed marker (ik_solver's
 /// observed_markers order), in metres, NaN rows missing. Starts from w.p (the previous
 /// solution) and leaves the solution in w.p and w.q.
-inline ik_frame_report solve_frame(const ik_solver& s, ik_workspace& w, const Eigen::Ref<const RowsX3<double>>& observations,
-                                   const ik_options& options = {}) {
+template <class Minimiser = eigen_lm_minimiser>
+ik_frame_report solve_frame(const ik_solver& s, ik_workspace& w, const Eigen::Ref<const RowsX3<double>>& observations,
+                            const ik_options& options = {}, const Minimiser& minimise = {}) {
   MBK_EXPECTS(std::isfinite(options.accuracy) && options.accuracy > 0, "accuracy", options.accuracy, "expected > 0");
   ik_frame_report rep;
   rep.markers_used = detail::load_observations(s, w, observations);
@@ -384,9 +397,9 @@ inline ik_frame_report solve_frame(const ik_solver& s, ik_workspace& w, const Ei
       optim::box_bounds root = s.bounds();
       for (index_t k = 0; k < n; ++k)
         if (!detail::is_root_parameter(s, k)) root.lower[k] = root.upper[k] = w.p[k];
-      (void)optim::levenberg_marquardt(problem, w.p, w.lm, lm, &root);
+      (void)minimise(problem, w.p, w, lm, root);
     }
-    rep.solver = optim::levenberg_marquardt(problem, w.p, w.lm, lm, &s.bounds());
+    rep.solver = minimise(problem, w.p, w, lm, s.bounds());
     if (!w.solved_once) {
       // A solve from the default pose may end a full turn away from the default of a periodic
       // angle: bring it to the equivalent value nearest the default (same pose, same F). Later
@@ -467,10 +480,11 @@ struct ik_trajectory {
 
 /// Solves frames [first, last] of `data` in order, each warm-started from the previous one
 /// (OpenSim's InverseKinematicsTool loop). `progress` (optional) is called after each frame with
-/// the number of frames done.
-inline ik_trajectory solve_trajectory(const ik_solver& s, const MarkerTrajectory& data, index_t first, index_t last,
-                                      const ik_options& options = {},
-                                      const std::function<void(index_t)>& progress = {}) {
+/// the number of frames done; `minimise` as in solve_frame.
+template <class Minimiser = eigen_lm_minimiser>
+ik_trajectory solve_trajectory(const ik_solver& s, const MarkerTrajectory& data, index_t first, index_t last,
+                               const ik_options& options = {}, const std::function<void(index_t)>& progress = {},
+                               const Minimiser& minimise = {}) {
   MBK_EXPECTS(data.markers() == s.num_observations(), "trajectory markers", data.markers(),
               "expected the markers the solver was made for");
   MBK_EXPECTS(first >= 0 && first <= last && last < data.frames(), "frame range", last, "expected 0 <= first <= last < frames");
@@ -482,7 +496,7 @@ inline ik_trajectory solve_trajectory(const ik_solver& s, const MarkerTrajectory
   RowsX3<double> obs(data.markers(), 3);
   for (index_t f = first; f <= last; ++f) {
     obs = data.frame(f) * unit;
-    out.reports.push_back(solve_frame(s, w, obs, options));
+    out.reports.push_back(solve_frame(s, w, obs, options, minimise));
     out.times.push_back(data.times()[static_cast<std::size_t>(f)]);
     out.coordinates.row(f - first) = w.q.transpose();
     if (progress) progress(f - first + 1);
