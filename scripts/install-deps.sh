@@ -18,6 +18,7 @@ packages=(
   catch2 libbenchmark-dev
   libopencv-dev libceres-dev
   python3 python3-numpy python3-scipy python3-h5py
+  chromium  # the report test renders report.html headless (skipped when absent)
 )
 fuzz_packages=(clang libclang-rt-14-dev)
 reference_packages=(python3-statsmodels)

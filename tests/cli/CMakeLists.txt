@@ -14,6 +14,7 @@ mbk_add_catch_test(NAME test_cli
     test_cli_calib_images.cpp
     test_cli_body.cpp
     test_cli_pipeline.cpp
+    test_cli_report_browser.cpp
   LIBS mbk::io LABELS cli)
 target_compile_definitions(test_cli PRIVATE MBK_CLI_PATH="$<TARGET_FILE:mbk_cli>")
 if(TARGET mbk::opencv)

@@ -36,6 +36,8 @@
 #include "mbk/triangulation/statistics.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/report.hpp"
+#include "pipeline/outliers.hpp"
+#include "pipeline/scaling.hpp"
 
 namespace fs = std::filesystem;
 
@@ -79,18 +81,9 @@ fs::path find_calibration(const fs::path& project) {
 /// Stature from the keypoints: the 90th percentile over frames of head top minus the lowest
 /// foot keypoint (y up), robust to the frames where the subject bends and to outliers.
 double estimate_height(const mbk::MarkerTrajectory& t) {
-  const auto head = t.marker_index("Head");
-  std::vector<std::optional<mbk::index_t>> feet;
-  for (auto n : {"RHeel", "LHeel", "RBigToe", "LBigToe", "RSmallToe", "LSmallToe"}) feet.push_back(t.marker_index(n));
-  if (!head) return std::nan("");
   std::vector<double> h;
-  for (mbk::index_t f = 0; f < t.frames(); ++f) {
-    double low = INFINITY;
-    for (const auto& k : feet)
-      if (k && std::isfinite(t.frame(f)(*k, 1))) low = std::min(low, t.frame(f)(*k, 1));
-    const double top = t.frame(f)(*head, 1);
-    if (std::isfinite(top) && std::isfinite(low)) h.push_back(top - low);
-  }
+  for (double v : mbk::pipeline::head_to_floor(t))
+    if (std::isfinite(v)) h.push_back(v);
   if (h.empty()) return std::nan("");
   std::sort(h.begin(), h.end());
   return h[std::size_t(0.9 * double(h.size() - 1))];
@@ -121,6 +114,24 @@ json angle_errors(const mbk::Storage& est, const mbk::Storage& truth, const std:
   return rmse;
 }
 
+/// Share (%) of the views of the triangulated keypoints that are absent or under the likelihood
+/// threshold: Pose2Sim's "cameras excluded" counts these too, so the difference between the two
+/// is what the reprojection-error test removed.
+double views_below_likelihood_percent(const mbk::Keypoints2D& kp, const std::vector<std::string>& names, double threshold) {
+  long low = 0, all = 0;
+  for (const auto& n : names) {
+    const auto k = kp.keypoint_index(n);
+    if (!k) continue;
+    for (mbk::index_t c = 0; c < kp.cameras(); ++c)
+      for (mbk::index_t f = 0; f < kp.frames(); ++f) {
+        ++all;
+        const double l = kp.at(c, f, *k).z();
+        low += !(kp.present(c, f, *k) && l >= threshold);
+      }
+  }
+  return all ? 100.0 * double(low) / double(all) : NAN;
+}
+
 struct run_result {
   fs::path report;
   std::string summary;
@@ -139,6 +150,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
   std::optional<mbk::kinematics::model> model;
   mbk::Storage motion;
   double height = cfg.height_m, mass = cfg.mass_kg;
+  double low_likelihood_percent = NAN;
   mbk::anthropometry::measurements anthro;
   std::vector<std::string> notes;
 
@@ -163,6 +175,8 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     tri = mbk::triangulate_skeleton(poses.keypoints, triangulator, mbk::body_25b, cfg.frame_rate, poses.first_frame);
     stats = mbk::compute_statistics(*tri, cams.names());
     markers = tri->markers;
+    long spikes = 0;
+    if (cfg.reject_spikes) spikes = mbk::pipeline::reject_spikes(markers, {cfg.spike_half_window, cfg.spike_k, cfg.spike_floor_m});
     mbk::marker_output_options mo;
     mo.gap_fill.max_gap = cfg.max_gap;
     // No extrapolation at the ends (Pose2Sim's default): a cubic through the first samples of a
@@ -170,9 +184,12 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     mo.gap_fill.extrapolate = false;
     const auto filled = mbk::finish_markers(markers, mo);
     mbk::io::write_trc(project / "pose-3d" / (trial + ".trc"), markers);
+    low_likelihood_percent = views_below_likelihood_percent(poses.keypoints, markers.marker_names(), cfg.likelihood_threshold);
     return mbk::pipeline::fixed(stats.missing_percent, 1) + " % points missing before filling, mean reprojection error " +
            mbk::pipeline::fixed(stats.mean_error_px, 2) + " px, " + mbk::pipeline::fixed(stats.excluded_cameras_percent, 1) +
-           " % cameras excluded; " + std::to_string(filled.filled) + " samples filled";
+           " % cameras excluded (Pose2Sim's count; " + mbk::pipeline::fixed(low_likelihood_percent, 1) +
+           " % of the views are missing or under the likelihood threshold); " + std::to_string(spikes) +
+           " spikes rejected; " + std::to_string(filled.filled) + " samples filled";
   });
   log.run("filtering", [&] {
     filtered = markers;
@@ -187,12 +204,28 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     if (cfg.augmenter.empty()) return std::string("skipped (no [augmentation] model configured)");
     return std::string("skipped (augmenter models are not wired into the pipeline yet)");
   });
-  log.run("scaling + IK", [&] {
+  log.run("scaling", [&] {
     if (!(height > 0)) height = estimate_height(filtered);
     if (!(height > 1.0 && height < 2.5)) throw mbk::parse_error(project.string(), 0, "subject.height_m",
                                                                "could not estimate the stature from the keypoints; set it in the config");
-    model.emplace(mbk::kinematics::builtin_full_body_model({height, cfg.sex}));
-    const mbk::kinematics::ik_solver solver(*model, mbk::kinematics::all_markers_task_set(*model), filtered.marker_names());
+    if (!cfg.scale) {
+      model.emplace(mbk::kinematics::builtin_full_body_model({height, cfg.sex}));
+      return "skipped (scaling.enabled = false): built-in model at the stature " + mbk::pipeline::fixed(height, 3) + " m";
+    }
+    auto scaled = mbk::pipeline::scale_builtin_to_upright_frames(filtered, {height, cfg.sex}, cfg.static_fraction);
+    model.emplace(std::move(scaled.model));
+    std::string factors;
+    for (const char* b : {"pelvis", "femur_r", "tibia_r", "torso", "humerus_r", "ulna_r", "head"})
+      if (const auto i = model->find_body(b)) factors += std::string(factors.empty() ? "" : ", ") + b + " " +
+                                                         mbk::pipeline::fixed(scaled.factors[std::size_t(*i)].x(), 3);
+    return "built-in model at " + mbk::pipeline::fixed(height, 3) + " m scaled to the " +
+           std::to_string(scaled.static_frames.size()) + " most upright frames (" + factors + ")";
+  });
+  log.run("IK", [&] {
+    auto tasks = mbk::kinematics::all_markers_task_set(*model);
+    if (cfg.pelvis_tilt_prior > 0) tasks.coordinates.push_back({"pelvis_tilt", cfg.pelvis_tilt_prior, std::nullopt});
+    if (cfg.lumbar_prior > 0) tasks.coordinates.push_back({"lumbar_extension", cfg.lumbar_prior, std::nullopt});
+    const mbk::kinematics::ik_solver solver(*model, tasks, filtered.marker_names());
     mbk::kinematics::ik_options io;
     io.accuracy = cfg.ik_accuracy;
     const auto traj = mbk::kinematics::solve_trajectory(solver, filtered, 0, filtered.frames() - 1, io);
@@ -208,8 +241,8 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
         rms += r.rms_error;
         ++n;
       }
-    return "built-in model at " + mbk::pipeline::fixed(height, 3) + " m, " + std::to_string(traj.reports.size()) +
-           " frames, mean marker RMS error " + mbk::pipeline::fixed(n ? 1000 * rms / double(n) : NAN, 1) + " mm";
+    return std::to_string(traj.reports.size()) + " frames, mean marker RMS error " +
+           mbk::pipeline::fixed(n ? 1000 * rms / double(n) : NAN, 1) + " mm";
   });
   log.run("anthropometry", [&] {
     const mbk::anthropometry::procedural_measurer pm;
@@ -270,6 +303,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
       accuracy["marker_rmse_m"] = n ? std::sqrt(s2 / double(n)) : NAN;
       accuracy["reprojection_error_px"] = stats.mean_error_px;
       accuracy["excluded_cameras_percent"] = stats.excluded_cameras_percent;
+      accuracy["views_below_likelihood_percent"] = low_likelihood_percent;
       accuracy["missing_points_percent"] = stats.missing_percent;
       mbk::io::write_file_atomically(project / "accuracy.json", accuracy.dump(2) + "\n");
       return "marker RMSE " + mbk::pipeline::fixed(1000 * accuracy["marker_rmse_m"].get<double>(), 1) + " mm, height error " +
@@ -318,7 +352,10 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     rows.push_back({"<b>all</b>", P::fixed(stats.mean_error_px, 2), P::fixed(stats.missing_percent, 1) + " %",
                     P::fixed(stats.mean_cameras_excluded, 2) + " (" + P::fixed(stats.excluded_cameras_percent, 1) + " %)"});
     sections.emplace_back("Triangulation (the method's Table 3 form; published: 1.9-2.8 px leaning/bending, 5.4-6.1 px squatting)",
-                          P::html_table(rows));
+                          P::html_table(rows) + "<p class=\"note\">Cameras excluded is Pose2Sim's count: it includes the " +
+                              P::fixed(low_likelihood_percent, 1) +
+                              " % of views that are missing or under the likelihood threshold (occlusion), not only "
+                              "those removed for their reprojection error.</p>");
   }
   {
     std::vector<std::vector<std::string>> rows{{"measurement", "value"}};

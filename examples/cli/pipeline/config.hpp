@@ -23,6 +23,10 @@ struct config {
   int min_cameras = 2;
   bool undistort = true;
   int max_gap = 10;  ///< frames filled by cubic interpolation after triangulation
+  bool reject_spikes = true;  ///< Hampel identifier on the 3D keypoints (pipeline/outliers.hpp)
+  int spike_half_window = 7;
+  double spike_k = 3;
+  double spike_floor_m = 0.03;
   // [filtering]
   std::string filter = "butterworth";  ///< butterworth | none
   int filter_order = 4;                ///< overall (order/2 forward and backward)
@@ -33,8 +37,15 @@ struct config {
   double height_m = 0;  ///< 0: estimated from the keypoints
   double mass_kg = 0;   ///< 0: estimated from the body volume
   double sex = 0;       ///< -1 female, +1 male, 0 unknown
+  // [scaling]
+  bool scale = true;             ///< scale the built-in model's segments to the keypoints
+  double static_fraction = 0.1;  ///< share of the frames, the most upright, used as the static pose
   // [kinematics]
   double ik_accuracy = 1e-5;
+  /// Weak priors (OpenSim IK coordinate tasks towards the default value 0): weights in the IK
+  /// objective's units (m^2 per rad^2 with the normalised marker term).
+  double pelvis_tilt_prior = 1e-4;
+  double lumbar_prior = 0;  ///< Pose2Sim's BODY_25B setup puts 0.1 on L5_S1_Flex_Ext
 
   /// The documented default configuration (what --print-config writes).
   [[nodiscard]] static std::string documented_defaults();
@@ -108,7 +119,12 @@ inline void only_keys(const std::string& file, const toml::table& t, const std::
       read_string(file, *t, section, "trial_name", c.trial_name);
       read_number(file, *t, section, "frame_rate", c.frame_rate, 1, 1000);
     } else if (section == "triangulation") {
-      only_keys(file, *t, section, {"likelihood_threshold", "reprojection_error_px", "min_cameras", "undistort", "max_gap"});
+      only_keys(file, *t, section, {"likelihood_threshold", "reprojection_error_px", "min_cameras", "undistort", "max_gap",
+                                    "reject_spikes", "spike_half_window", "spike_k", "spike_floor_m"});
+      read_bool(file, *t, section, "reject_spikes", c.reject_spikes);
+      read_number(file, *t, section, "spike_half_window", c.spike_half_window, 2, 1000);
+      read_number(file, *t, section, "spike_k", c.spike_k, 0.5, 100);
+      read_number(file, *t, section, "spike_floor_m", c.spike_floor_m, 0, 10);
       read_number(file, *t, section, "likelihood_threshold", c.likelihood_threshold, 0, 1);
       read_number(file, *t, section, "reprojection_error_px", c.reprojection_error_px, 0, 1e4);
       read_number(file, *t, section, "min_cameras", c.min_cameras, 2, 64);
@@ -130,11 +146,17 @@ inline void only_keys(const std::string& file, const toml::table& t, const std::
       read_number(file, *t, section, "height_m", c.height_m, 0, 2.5);
       read_number(file, *t, section, "mass_kg", c.mass_kg, 0, 300);
       read_number(file, *t, section, "sex", c.sex, -1, 1);
+    } else if (section == "scaling") {
+      only_keys(file, *t, section, {"enabled", "static_fraction"});
+      read_bool(file, *t, section, "enabled", c.scale);
+      read_number(file, *t, section, "static_fraction", c.static_fraction, 1e-3, 1);
     } else if (section == "kinematics") {
-      only_keys(file, *t, section, {"ik_accuracy"});
+      only_keys(file, *t, section, {"ik_accuracy", "pelvis_tilt_prior", "lumbar_prior"});
       read_number(file, *t, section, "ik_accuracy", c.ik_accuracy, 1e-12, 1);
+      read_number(file, *t, section, "pelvis_tilt_prior", c.pelvis_tilt_prior, 0, 1e3);
+      read_number(file, *t, section, "lumbar_prior", c.lumbar_prior, 0, 1e3);
     } else {
-      fail(file, n, section, "unknown section (expected project, triangulation, filtering, augmentation, subject, kinematics)");
+      fail(file, n, section, "unknown section (expected project, triangulation, filtering, augmentation, subject, scaling, kinematics)");
     }
   }
   return c;
@@ -153,6 +175,10 @@ reprojection_error_px = 15    # mean reprojection error above which cameras are 
 min_cameras = 2               # fewest cameras a point may be triangulated from
 undistort = true              # undistort the keypoints before the DLT
 max_gap = 10                  # longest gap (frames) filled by cubic interpolation
+reject_spikes = true          # Hampel identifier on the 3D keypoints before gap filling:
+spike_half_window = 7         #   window of 2 h + 1 frames centred on each sample,
+spike_k = 3                   #   reject beyond k robust standard deviations (1.4826 MAD)
+spike_floor_m = 0.03          #   and never closer than this to the window's median (m)
 
 [filtering]
 filter = "butterworth"        # "butterworth" (zero lag) or "none"
@@ -167,8 +193,21 @@ height_m = 0                  # 0: estimated from the keypoints (head top to the
 mass_kg = 0                   # 0: estimated from the body volume x density
 sex = 0                       # -1 female, +1 male, 0 unknown (the average body)
 
+[scaling]
+enabled = true                # scale the built-in model's segments to the keypoint distances
+static_fraction = 0.1         # the most upright 10 % of the frames stand in for a static trial
+
 [kinematics]
 ik_accuracy = 1e-5            # IK convergence (OpenSim's accuracy)
+# Weak priors: OpenSim IK coordinate tasks pulling a coordinate towards 0, weights in the IK
+# objective's units (the marker term is the weighted mean squared error, m^2; a prior costs
+# weight/2 * angle^2 with the angle in radians). Two hip keypoints lie on the pelvis tilt axis,
+# so the tilt is only seen through the lumbar joint's small lever and trades off against hip
+# flexion and lumbar flexion; the tilt prior keeps IK out of that flat valley (1e-4: 30 deg of
+# tilt cost as much as 3.7 mm of mean marker error). Pose2Sim's BODY_25B setup instead puts
+# 0.1 on the lumbar flexion, which holds the lumbar near 0 and biases real trunk flexion.
+pelvis_tilt_prior = 1e-4
+lumbar_prior = 0
 )";
 }
 
