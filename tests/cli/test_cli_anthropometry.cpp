@@ -1,7 +1,8 @@
 // mbk anthropometry end to end on the procedural body (rest pose): the JSON holds every
 // measurement with its unit, agrees with the mesh it writes (re-read: closed, same volume, same
-// stature), and the weight is near the ANSUR II mean man's; usage errors exit 2 and write
-// nothing; an unwritable output exits 1.
+// stature), and the weight is near the ANSUR II mean man's; --trc on the Pose2Sim demo's static
+// trial fits the body and finds the participant's stature; usage errors exit 2 and write
+// nothing; an unwritable output or a missing trajectory exits 1.
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -11,6 +12,8 @@
 #include "mbk/mesh/mass_properties.hpp"
 #include "mbk/mesh/topology.hpp"
 #include "support/run_cli.hpp"
+#include "support/shared_data.hpp"
+#include "support/temp_dir.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::WithinRel;
@@ -94,9 +97,9 @@ TEST_CASE("anthropometry usage errors exit 2 and write nothing, an unwritable ou
       {{"anthropometry", "--rest-pose", "--out", out}, "missing --body"},
       {{"anthropometry", "--rest-pose", "--body", "procedural"}, "missing --out"},
       {{"anthropometry", "--rest-pose", "--body", "procedural", "--out", (dir / "a.txt").string()}, "expected a .json"},
-      {{"anthropometry", "--rest-pose", "--body", "smplx:model.npz", "--out", out}, "not in mbk yet"},
+      {{"anthropometry", "--trc", "x.trc", "--body", "makehuman:mh", "--out", out}, "procedural body only"},
+      {{"anthropometry", "--rest-pose", "--body", "smplx:", "--out", out}, "expected procedural"},
       {{"anthropometry", "--rest-pose", "--body", "robot", "--out", out}, "expected procedural"},
-      {{"anthropometry", "--trc", "x.trc", "--body", "procedural", "--out", out}, "fitting"},
       {{"anthropometry", "--rest-pose", "--body", "procedural", "--sex", "x", "--out", out}, "--sex"},
       {{"anthropometry", "--rest-pose", "--body", "procedural", "--stature", "17", "--out", out}, "--stature"},
       {{"anthropometry", "--rest-pose", "--body", "procedural", "--age", "-1", "--out", out}, "--age"},
@@ -110,5 +113,57 @@ TEST_CASE("anthropometry usage errors exit 2 and write nothing, an unwritable ou
   }
   const auto r = run_cli({"anthropometry", "--rest-pose", "--body", "procedural", "--out", (dir / "no/such/dir/a.json").string()});
   CHECK(r.status == 1);
+  const auto missing = run_cli({"anthropometry", "--trc", (dir / "missing.trc").string(), "--body", "procedural", "--out", out});
+  CHECK(missing.status == 1);
+  const auto no_model = run_cli({"anthropometry", "--rest-pose", "--body", "smplx:" + (dir / "no.npz").string(), "--out", out});
+  CHECK(no_model.status == 1);
+  CHECK_THAT(no_model.err, Catch::Contains("no.npz"));
+  CHECK_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("anthropometry --trc on Pose2Sim's static trial: the chosen frame, the fit, the participant's 1.72 m",
+          "[cli][anthropometry][shared]") {
+  const std::string trial =
+      "pose2sim-demo/S00_P00_SingleParticipant/S00_P00_T00_StaticTrial/pose-3d/S00_P00_T00_StaticTrial_0-12.trc";
+  MBK_REQUIRE_SHARED(trial);
+  const fs::path dir = mbk::test::temp_dir("anthropometry");
+  const auto json_path = dir / "a.json", obj_path = dir / "a.obj";
+  const auto r = run_cli({"anthropometry", "--trc", mbk::test::shared_path(trial).string(), "--body", "procedural",
+                          "--sex", "m", "--out", json_path.string(), "--mesh", obj_path.string()});
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  const auto j = mbk::io::read_json(json_path);
+  CHECK(j["source"] == mbk::test::shared_path(trial).string());
+  REQUIRE(j["frame"].is_number_integer());
+  CHECK(j["frame"].get<int>() >= 0);
+  CHECK(j["frame"].get<int>() < 12);
+  REQUIRE(j["fit"]["keypoint_rms_m"].is_number());
+  CHECK(j["fit"]["keypoint_rms_m"].get<double>() < 0.05);
+  // Config.toml gives 1.72 m; BODY_25B's head-top and heel keypoints sit inside the skin (body
+  // fit finds 1.676 m on this trial), so 4 %.
+  CHECK_THAT(j["height_m"].get<double>(), WithinRel(1.72, 0.04));
+  CHECK(j["weight_kg"].get<double>() > 40);
+  CHECK(j["weight_kg"].get<double>() < 110);
+  CHECK(j["warnings"].empty());
+  const auto obj = mbk::io::read_obj(obj_path);
+  CHECK(mbk::mesh::check_closed_manifold(obj.triangles().rowwise(), obj.vertices.rows()).ok());
+  fs::remove_all(dir);
+}
+
+TEST_CASE("anthropometry --rest-pose --body makehuman:DIR measures MakeHuman's default human", "[cli][anthropometry][shared]") {
+  MBK_REQUIRE_SHARED("makehuman/3dobjs/base.obj");
+  const fs::path dir = mbk::test::temp_dir("anthropometry");
+  const auto json_path = dir / "mh.json";
+  const auto r = run_cli({"anthropometry", "--rest-pose", "--body", "makehuman:" + mbk::test::shared_path("makehuman").string(),
+                          "--out", json_path.string()});
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  const auto j = mbk::io::read_json(json_path);
+  CHECK(j["body"] == "makehuman");
+  CHECK(j["height_m"].get<double>() > 1.5);
+  CHECK(j["height_m"].get<double>() < 1.9);
+  CHECK(j["chest_circumference_m"].is_number());
+  CHECK(j["segments"].size() == 15);
   fs::remove_all(dir);
 }

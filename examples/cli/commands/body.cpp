@@ -8,6 +8,7 @@
 #include "args.hpp"
 #include "command.hpp"
 #include "mbk/body/fit.hpp"
+#include "mbk/body/fit_trajectory.hpp"
 #include "mbk/body/forward.hpp"
 #include "mbk/body/procedural_body.hpp"
 #include "mbk/io/atomic_file.hpp"
@@ -120,23 +121,20 @@ int body_fit(mbk::cli::arguments args) {
   if (!mesh.empty()) check_mesh_name(mesh, "--mesh");
   if (mesh_frame < 0) throw mbk::cli::usage_error("--mesh-frame: expected a frame index >= 0");
 
-  mbk::io::trc_header header;
-  const mbk::MarkerTrajectory trc = mbk::io::read_trc(in, &header);
-  const double to_m = trc.units() == "mm" ? 1e-3 : trc.units() == "cm" ? 1e-2 : 1.0;
+  const mbk::MarkerTrajectory trc = mbk::io::read_trc(in);
   const auto m = mbk::body::make_procedural_body<double>();
-  const auto bindings = mbk::body::bind_keypoints(m, std::span<const std::string>(trc.marker_names()),
-                                                  std::span(mbk::body::body_25b_on_procedural));
-  if (bindings.size() < 6)
-    throw mbk::parse_error(in, 4, "marker names",
-                           "expected BODY_25B keypoint names (RHip, RKnee, ..., Nose); found " +
-                               std::to_string(bindings.size()) + " of them");
-  const mbk::MatXRowMajor<double> y = trc.channels_view() * to_m;
   mbk::body::fit_options o;
   o.loss = loss == "none" ? mbk::body::robust_loss::none
            : loss == "huber" ? mbk::body::robust_loss::huber
                              : mbk::body::robust_loss::geman_mcclure;
   o.loss_scale = scale;
-  const auto res = mbk::body::fit(m, bindings, y, nullptr, o);
+  const auto tf = mbk::body::fit_trajectory(m, trc, std::span(mbk::body::body_25b_on_procedural), o);
+  if (tf.bindings.size() < 6)
+    throw mbk::parse_error(in, 4, "marker names",
+                           "expected BODY_25B keypoint names (RHip, RKnee, ..., Nose); found " +
+                               std::to_string(tf.bindings.size()) + " of them");
+  const auto& res = tf.fit;
+  const double to_m = tf.metres_per_unit;
   if (res.status == mbk::body::fit_status::no_data)
     throw mbk::parse_error(in, 0, "keypoints", "no frame has enough observed keypoints to fit the body");
   const auto shape = mbk::body::procedural_shape_of(res.beta).shape;
@@ -146,17 +144,10 @@ int body_fit(mbk::cli::arguments args) {
   csv += '\n';
   for (mbk::index_t f = 0; f < trc.frames(); ++f) {
     const bool ok = res.frame_fitted[static_cast<std::size_t>(f)];
-    double sum = 0;
-    int n = 0;
-    for (mbk::index_t k = 0; k < res.residuals.cols(); ++k)
-      if (std::isfinite(res.residuals(f, k))) {
-        sum += res.residuals(f, k) * res.residuals(f, k);
-        ++n;
-      }
     csv += std::to_string(trc.first_frame() + f) + ",";
     mbk::io::append_double(csv, trc.times()[static_cast<std::size_t>(f)]);
     csv += ok ? ",ok," : ",failed,";
-    mbk::io::append_double(csv, n ? std::sqrt(sum / n) : std::nan(""));
+    mbk::io::append_double(csv, tf.rms(f));
     for (double x : {shape.stature, shape.girth, shape.sex}) {
       csv += ',';
       mbk::io::append_double(csv, x);
