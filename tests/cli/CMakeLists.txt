@@ -12,6 +12,7 @@ mbk_add_catch_test(NAME test_cli
     test_cli_ik.cpp
     test_cli_triangulate.cpp
     test_cli_calib_images.cpp
+    test_cli_calib_refine.cpp
     test_cli_body.cpp
     test_cli_pipeline.cpp
     test_cli_report_browser.cpp

@@ -16,6 +16,7 @@
 
 #include "args.hpp"
 #include "command.hpp"
+#include "pose_input.hpp"
 #include "mbk/io/calibration.hpp"
 #include "mbk/io/pose_trial.hpp"
 #include "mbk/io/trc.hpp"
@@ -90,14 +91,6 @@ triangulate_request parse_request(mbk::cli::arguments args, bool& help) {
   return r;
 }
 
-/// A folder of camera folders is read as it is; a trial folder through its pose-associated/ or pose/.
-mbk::io::pose_source pose_source_of(const fs::path& dir) {
-  std::error_code ec;
-  if (fs::is_directory(dir / "pose-associated", ec) || fs::is_directory(dir / "pose", ec))
-    return mbk::io::pose_source::automatic;
-  return mbk::io::pose_source::folder;
-}
-
 int triangulate_command(mbk::cli::arguments args) {
   bool help = false;
   const triangulate_request r = parse_request(args, help);
@@ -106,12 +99,7 @@ int triangulate_command(mbk::cli::arguments args) {
   const mbk::CameraSet cams = mbk::io::read_calibration(r.calib);
   if (cams.size() < 2) throw mbk::parse_error(r.calib, 0, "", "expected at least 2 cameras to triangulate");
   const mbk::skeleton& sk = *mbk::find_skeleton(r.skeleton);
-  mbk::io::pose_trial_options po;
-  po.skel = sk;
-  po.person = r.person;
-  po.source = pose_source_of(r.pose);
-  const mbk::io::pose_trial trial = mbk::io::read_pose_trial(r.pose, cams, po);
-  for (const auto& note : trial.notes) std::cerr << "note: " << note << "\n";
+  const mbk::io::pose_trial trial = mbk::cli::read_pose_input(r.pose, cams, sk, r.person);
 
   mbk::robust_triangulation_options ro;
   ro.likelihood_threshold = r.likelihood;

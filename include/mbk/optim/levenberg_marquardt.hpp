@@ -101,6 +101,24 @@ struct lm_workspace {
   }
 };
 
+/// Nielsen's damping rule (the header comment): the state of lambda between iterations, shared by
+/// every LM loop of mbk (this dense one, the Schur-complement bundle adjustment).
+struct nielsen_damping {
+  double lambda = 1e-3;
+  double nu = 2.0;
+  /// After an accepted step of gain ratio rho.
+  void accept(double rho) {
+    lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+    nu = 2.0;
+  }
+  /// After a rejected step; false when lambda has grown so large that no descent is possible.
+  [[nodiscard]] bool reject() {
+    lambda *= nu;
+    nu *= 2.0;
+    return std::isfinite(lambda) && lambda <= 1e32;
+  }
+};
+
 namespace detail {
 inline void project(VecX<double>& x, const box_bounds* b) {
   if (!b) return;
@@ -162,7 +180,7 @@ lm_summary levenberg_marquardt(const P& problem, VecX<double>& x, lm_workspace& 
   }
   double cost = 0.5 * ws.r.squaredNorm();
   s.initial_cost = cost;
-  double lambda = opt.initial_lambda, nu = 2.0;
+  nielsen_damping damping{opt.initial_lambda};
   s.status = lm_status::max_iterations;
   bool normal_equations_stale = true;
   for (int it = 0; it < opt.max_iterations; ++it) {
@@ -179,7 +197,7 @@ lm_summary levenberg_marquardt(const P& problem, VecX<double>& x, lm_workspace& 
     }
     ++s.iterations;
     ws.A = ws.JtJ;
-    ws.A.diagonal() += lambda * ws.diag;
+    ws.A.diagonal() += damping.lambda * ws.diag;
     ws.step = -ws.g;
     detail::hold_active_bounds(x, ws.g, bounds, ws.A, ws.step);
     ws.ldlt.compute(ws.A);
@@ -204,16 +222,13 @@ lm_summary levenberg_marquardt(const P& problem, VecX<double>& x, lm_workspace& 
       ws.J.swap(ws.J_trial);
       cost = trial_cost;
       normal_equations_stale = true;
-      lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
-      nu = 2.0;
+      damping.accept(rho);
       if (decrease <= opt.cost_tolerance * cost) {
         s.status = lm_status::ok;
         break;
       }
     } else {
-      lambda *= nu;
-      nu *= 2.0;
-      if (!std::isfinite(lambda) || lambda > 1e32) {  // no descent possible from here
+      if (!damping.reject()) {  // no descent possible from here
         s.status = lm_status::stalled;
         break;
       }

@@ -1,0 +1,219 @@
+// Calibration: bundle adjustment time per 1,000 observations (the Eigen Schur solver and, when
+// built, Ceres), and checkerboard detection + intrinsic calibration per image on OpenCV's sample
+// images (when OpenCV and ../shared/data are present).
+//
+// Peer mode (used by bench/peers/calibration.py, which times python3-opencv on the same images):
+//   bench_calibration --peer-chessboard DIR REPEATS
+// detects the 9x6 board in DIR/left*.jpg and calibrates, best of REPEATS, and prints
+// "key value" lines: detect_seconds, calibrate_seconds (best CPU seconds of the process,
+// bench/peer_timing.hpp: the fair measure on a shared machine), images, views, fx, fy, cx, cy, rms.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "mbk/calibration/bundle_adjustment.hpp"
+#include "peer_timing.hpp"
+#include "mbk/camera/camera_set.hpp"
+#ifdef MBK_HAVE_CERES
+#include <glog/logging.h>
+
+#include "mbk/ceres/bundle_adjustment.hpp"
+#endif
+#ifdef MBK_HAVE_OPENCV
+#include "mbk/opencv/chessboard_detection.hpp"
+#include "mbk/opencv/image_source.hpp"
+#include "mbk/opencv/intrinsics.hpp"
+#endif
+
+namespace {
+
+using namespace mbk;
+
+double uniform(std::mt19937& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
+
+/// Four cameras on a 4 m circle looking at a 1 m cube of points, every point seen by every camera,
+/// 0.5 px noise and 5 % outliers; cameras (but the first) and points perturbed by 1-2 degrees / 3 cm.
+struct ba_scene {
+  CameraSet cameras;
+  RowsX3<double> points;
+  std::vector<calibration::observation> obs;
+};
+
+ba_scene make_scene(int n_points) {
+  std::mt19937 rng(5);
+  ba_scene s;
+  for (int j = 0; j < 4; ++j) {
+    const double a = 2.0 * 3.141592653589793 * j / 4 + 0.3;
+    const Vec3<double> C(4 * std::cos(a), 4 * std::sin(a), 1.5);
+    const Vec3<double> z = (-C).normalized(), x = Vec3<double>(0, 0, 1).cross(z).normalized(), y = z.cross(x);
+    Mat3<double> R;
+    R.row(0) = x;
+    R.row(1) = y;
+    R.row(2) = z;
+    lens_distortion<double> D;
+    D.coeffs = {-0.05, 0.01, 0, 0, 0};
+    s.cameras.add(Camera("cam" + std::to_string(j + 1), {1920, 1080}, {1400, 1400, 960, 540, 0}, D,
+                         matrix_to_rodrigues<double>(R), -R * C));
+  }
+  s.points.resize(n_points, 3);
+  for (int i = 0; i < n_points; ++i) s.points.row(i) << uniform(rng, -0.5, 0.5), uniform(rng, -0.5, 0.5), uniform(rng, 0, 1.8);
+  std::normal_distribution<double> noise(0, 0.5);
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < n_points; ++i) {
+      Vec2<double> q = s.cameras[static_cast<std::size_t>(j)].project(s.points.row(i).transpose()) + Vec2<double>(noise(rng), noise(rng));
+      if (uniform(rng, 0, 1) < 0.05) q += Vec2<double>(uniform(rng, -50, 50), uniform(rng, -50, 50));
+      s.obs.push_back({j, i, q, 1.0});
+    }
+  for (std::size_t j = 1; j < 4; ++j) {
+    Vec3<double> d(uniform(rng, -0.03, 0.03), uniform(rng, -0.03, 0.03), uniform(rng, -0.03, 0.03));
+    const Mat3<double> R = rodrigues_to_matrix<double>(d) * s.cameras[j].rotation();
+    s.cameras[j].set_pose(matrix_to_rodrigues<double>(R), s.cameras[j].translation() + Vec3<double>(0.03, -0.02, 0.02));
+  }
+  for (int i = 0; i < n_points; ++i) s.points.row(i) += Eigen::RowVector3d(uniform(rng, -0.03, 0.03), uniform(rng, -0.03, 0.03), 0.02);
+  return s;
+}
+
+calibration::bundle_adjustment_options ba_options(bool intrinsics) {
+  calibration::bundle_adjustment_options opt;
+  opt.refine_intrinsics = intrinsics;
+  opt.loss = {optim::loss_kind::huber, 4.0};
+  return opt;
+}
+
+template <class Solve>
+void run_ba(benchmark::State& state, Solve solve) {
+  const ba_scene start = make_scene(static_cast<int>(state.range(0)) / 4);
+  const auto opt = ba_options(state.range(1) != 0);
+  int iterations = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    CameraSet cams = start.cameras;
+    RowsX3<double> pts = start.points;
+    state.ResumeTiming();
+    auto r = solve(cams, pts, start.obs, opt);
+    iterations = r.value.solver.iterations;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["lm_iterations"] = iterations;
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(start.obs.size()));
+}
+
+void BM_BundleAdjustEigen(benchmark::State& state) {
+  run_ba(state, [](CameraSet& c, RowsX3<double>& p, const std::vector<calibration::observation>& o,
+                   const calibration::bundle_adjustment_options& opt) { return calibration::bundle_adjust(c, p, o, opt); });
+}
+// Args: observations (4 per point), refine intrinsics.
+BENCHMARK(BM_BundleAdjustEigen)->Args({1000, 0})->Args({10000, 0})->Args({10000, 1})->Unit(benchmark::kMillisecond);
+
+#ifdef MBK_HAVE_CERES
+void BM_BundleAdjustCeres(benchmark::State& state) {
+  run_ba(state, [](CameraSet& c, RowsX3<double>& p, const std::vector<calibration::observation>& o,
+                   const calibration::bundle_adjustment_options& opt) { return ceres_backend::bundle_adjust(c, p, o, opt); });
+}
+BENCHMARK(BM_BundleAdjustCeres)->Args({1000, 0})->Args({10000, 0})->Args({10000, 1})->Unit(benchmark::kMillisecond);
+#endif
+
+#ifdef MBK_HAVE_OPENCV
+const calibration::chessboard opencv_sample_board{9, 6, 0.025};
+
+std::vector<std::filesystem::path> left_images(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> out;
+  for (const auto& p : opencv::list_images(dir))
+    if (p.filename().string().rfind("left", 0) == 0) out.push_back(p);
+  return out;
+}
+
+struct chessboard_run {
+  std::vector<opencv::board_view> views;
+  cv::Size size;
+};
+
+chessboard_run detect_all(const std::vector<cv::Mat>& images, const std::vector<std::filesystem::path>& paths) {
+  chessboard_run run;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    auto d = opencv::detect_chessboard(images[i], opencv_sample_board);
+    if (d.ok()) run.views.push_back({paths[i].filename().string(), d.value.corners});
+    run.size = images[i].size();
+  }
+  return run;
+}
+
+void BM_DetectChessboard(benchmark::State& state) {
+  const auto dir = std::filesystem::path(MBK_SHARED_DATA_DIR) / "opencv-chessboard";
+  if (!std::filesystem::exists(dir)) {
+    state.SkipWithError("../shared/data/opencv-chessboard is absent");
+    return;
+  }
+  const auto paths = left_images(dir);
+  std::vector<cv::Mat> images;
+  for (const auto& p : paths) images.push_back(opencv::read_grey_image(p));
+  for (auto _ : state) benchmark::DoNotOptimize(detect_all(images, paths));
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(images.size()));  // images/s
+}
+BENCHMARK(BM_DetectChessboard)->Unit(benchmark::kMillisecond);
+
+void BM_CalibrateIntrinsics(benchmark::State& state) {
+  const auto dir = std::filesystem::path(MBK_SHARED_DATA_DIR) / "opencv-chessboard";
+  if (!std::filesystem::exists(dir)) {
+    state.SkipWithError("../shared/data/opencv-chessboard is absent");
+    return;
+  }
+  const auto paths = left_images(dir);
+  std::vector<cv::Mat> images;
+  for (const auto& p : paths) images.push_back(opencv::read_grey_image(p));
+  const chessboard_run run = detect_all(images, paths);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(opencv::calibrate_intrinsics(run.views, opencv_sample_board, run.size, "left"));
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(run.views.size()));  // views/s
+}
+BENCHMARK(BM_CalibrateIntrinsics)->Unit(benchmark::kMillisecond);
+
+int run_peer_chessboard(const std::filesystem::path& dir, int repeats) {
+  const auto paths = left_images(dir);
+  std::vector<cv::Mat> images;
+  for (const auto& p : paths) images.push_back(opencv::read_grey_image(p));
+  chessboard_run run;
+  result<opencv::intrinsics_calibration, opencv::intrinsics_status> cal;
+  const double t_detect = bench::best_cpu_seconds(repeats, [&] { run = detect_all(images, paths); });
+  const double t_calib = bench::best_cpu_seconds(
+      repeats, [&] { cal = opencv::calibrate_intrinsics(run.views, opencv_sample_board, run.size, "left"); });
+  if (!cal.ok()) {
+    std::fprintf(stderr, "calibration failed\n");
+    return 1;
+  }
+  const auto& K = cal.value.camera.intrinsics();
+  std::printf("detect_seconds %.9g\ncalibrate_seconds %.9g\nimages %zu\nviews %d\nfx %.17g\nfy %.17g\ncx %.17g\ncy %.17g\nrms %.17g\n",
+              t_detect, t_calib, images.size(), cal.value.kept_views(), K.fx, K.fy, K.cx, K.cy, cal.value.rms);
+  return 0;
+}
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "--peer-chessboard") {
+#ifdef MBK_HAVE_OPENCV
+    if (argc != 4) {
+      std::fprintf(stderr, "usage: %s --peer-chessboard DIR REPEATS\n", argv[0]);
+      return 2;
+    }
+    return run_peer_chessboard(argv[2], std::max(1, std::atoi(argv[3])));
+#else
+    std::fprintf(stderr, "%s: this build has no OpenCV component\n", argv[0]);
+    return 1;
+#endif
+  }
+#ifdef MBK_HAVE_CERES
+  FLAGS_minloglevel = google::GLOG_ERROR;  // no line per rejected Ceres step
+#endif
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
