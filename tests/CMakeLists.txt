@@ -5,9 +5,10 @@ include(Catch)
 
 add_library(mbk_test_support INTERFACE)
 target_include_directories(mbk_test_support INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_compile_definitions(mbk_test_support INTERFACE
-  MBK_SHARED_DATA_DIR="${MBK_SHARED_DATA_DIR}"
-  MBK_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# Only paths that are the same in every checkout go on the compile line (ccache then shares the
+# test objects between worktrees and build folders): the shared data folder is normalised by the
+# top-level CMakeLists, and the CLI is located relative to the test executable (mbk_use_cli).
+target_compile_definitions(mbk_test_support INTERFACE MBK_SHARED_DATA_DIR="${MBK_SHARED_DATA_DIR}")
 target_link_libraries(mbk_test_support INTERFACE Catch2::Catch2WithMain)
 
 # mbk_add_catch_test(NAME test_x SOURCES a.cpp b.cpp LIBS mbk::core [LABELS l1 l2])
@@ -19,6 +20,14 @@ function(mbk_add_catch_test)
   catch_discover_tests(${ARG_NAME}
     TEST_PREFIX "${ARG_NAME}: "
     PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "MBK_PROGRESS=0")
+endfunction()
+
+# mbk_use_cli(test_x): test_x runs the mbk executable (support/run_cli.hpp). MBK_CLI_PATH is the
+# CLI's path relative to the test executable's folder (the same string in every build tree).
+function(mbk_use_cli target)
+  file(RELATIVE_PATH cli_relative "${CMAKE_CURRENT_BINARY_DIR}" "${PROJECT_BINARY_DIR}/bin/mbk")
+  target_compile_definitions(${target} PRIVATE MBK_CLI_PATH="${cli_relative}")
+  add_dependencies(${target} mbk_cli)
 endfunction()
 
 file(GLOB MBK_TEST_GROUPS LIST_DIRECTORIES true CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*")

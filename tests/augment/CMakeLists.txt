@@ -34,6 +34,5 @@ endif()
 
 # `mbk augment` end to end (the command's tests compile only when the CLI is built).
 if(TARGET mbk_cli)
-  target_compile_definitions(test_augment PRIVATE MBK_CLI_PATH="$<TARGET_FILE:mbk_cli>")
-  add_dependencies(test_augment mbk_cli)
+  mbk_use_cli(test_augment)
 endif()

@@ -17,10 +17,9 @@ mbk_add_catch_test(NAME test_cli
     test_cli_pipeline.cpp
     test_cli_report_browser.cpp
   LIBS mbk::io LABELS cli)
-target_compile_definitions(test_cli PRIVATE MBK_CLI_PATH="$<TARGET_FILE:mbk_cli>")
+mbk_use_cli(test_cli)
 if(TARGET mbk::opencv)
   # The image-calibration tests render their own board photographs.
   target_link_libraries(test_cli PRIVATE mbk::opencv)
   target_compile_definitions(test_cli PRIVATE MBK_HAVE_OPENCV=1)
 endif()
-add_dependencies(test_cli mbk_cli)
