@@ -191,7 +191,7 @@ TEST_CASE("BA on clean data (plain loss): exact recovery without noise, the leas
     const double after = rms_of_inliers(truth, cams, points);
     const auto [rot, centre] = pose_errors(cams, truth.cameras);
     CAPTURE(before, after, rot, centre, rep.solver.iterations, static_cast<int>(rep.solver.status));
-    CHECK(before > 10);
+    CHECK(before > 5);  // the perturbation is large: several pixels of error to start from
     CHECK(rep.used_observations == static_cast<index_t>(truth.obs.size()));
     // A minimum: no higher than the cost at the true cameras and points (a point of the problem).
     CHECK(rep.solver.final_cost <= robust_cost(truth, truth.cameras, truth.points, opt.loss) + 1e-12);

@@ -1,7 +1,7 @@
 // Bundle adjustment with Ceres (ceres/bundle_adjustment.hpp) against the Eigen solver
 // (calibration/bundle_adjustment.hpp): the same problem, so the same minimum (cost, poses,
 // intrinsics), and the same report.
-#include <catch2/catch.hpp>
+#include "support/catch_with_ceres.hpp"
 
 #include <Eigen/Geometry>
 #include <random>
@@ -50,7 +50,7 @@ capture noisy_capture(std::mt19937& rng, int n_cameras, int n_points) {
 
 }  // namespace
 
-TEST_CASE("Ceres and Eigen bundle adjustment reach the same minimum (extrinsics, points; Huber and Cauchy)",
+TEST_CASE("Ceres and Eigen bundle adjustment reach the same minimum (extrinsics and points, Huber and Cauchy)",
           "[ceres][ba]") {
   const auto seed = GENERATE(take(8, random(1u, 1000000u)));
   CAPTURE(seed);
@@ -97,13 +97,16 @@ TEST_CASE("Ceres and Eigen bundle adjustment agree when intrinsics and distortio
   opt.solver.cost_tolerance = 1e-14;
   opt.solver.gradient_tolerance = 1e-12;
   opt.solver.step_tolerance = 1e-14;
-  opt.solver.max_iterations = 300;
+  // Focal lengths and distortion trade off against the depths along a flat valley: one of these
+  // seeds takes 522 (Eigen) / 336 (Ceres) iterations to converge, the others 67-289.
+  opt.solver.max_iterations = 3000;
   capture e = start, c = start;
   const auto re = calibration::bundle_adjust(e.cameras, e.points, e.obs, opt);
   const auto rc = ceres_backend::bundle_adjust(c.cameras, c.points, c.obs, opt);
   REQUIRE(re.ok());
   REQUIRE(rc.ok());
-  CAPTURE(re.value.solver.final_cost, rc.value.solver.final_cost);
+  CAPTURE(re.value.solver.final_cost, rc.value.solver.final_cost, re.value.solver.iterations, rc.value.solver.iterations,
+          static_cast<int>(re.value.solver.status));
   CHECK(re.value.solver.final_cost == Approx(rc.value.solver.final_cost).epsilon(1e-5));
   for (std::size_t j = 0; j < e.cameras.size(); ++j) {
     CAPTURE(j);

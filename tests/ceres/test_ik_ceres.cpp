@@ -1,10 +1,11 @@
 // The Ceres IK backend (ceres/inverse_kinematics.hpp) solves the same problem as the Eigen LM:
 //  - on OpenSim's real gait trial (Gait2354, setup weights, coordinate tasks, clamped ranges,
 //    locked coordinates) it reaches, frame by frame, the cost the Eigen LM reaches (warm starts
-//    and all, through solve_trajectory), and the same coordinates;
+//    and all, through solve_trajectory): within the flatness of the cost at the setup's stopping
+//    accuracy, and the same minimum and coordinates when both converge tightly;
 //  - locked coordinates stay at their default and clamped ones within their range;
 //  - on the built-in model with exact synthetic markers it recovers random poses.
-#include <catch2/catch.hpp>
+#include "support/catch_with_ceres.hpp"
 
 #include <cmath>
 #include <random>
@@ -27,16 +28,20 @@ TEST_CASE("Ceres IK reaches the Eigen LM's cost on OpenSim's gait trial", "[cere
   const ik_solver s(m, setup.tasks, trc.marker_names());
   const auto [first, last] = frames_in_time_range(trc, setup.time_range);
   ik_options opt;
-  opt.accuracy = setup.accuracy;
+  // The setup's accuracy (1e-5), and converged tightly (1e-10).
+  opt.accuracy = GENERATE(as<double>{}, 0.0, 1e-10);
+  if (opt.accuracy == 0.0) opt.accuracy = setup.accuracy;
+  CAPTURE(opt.accuracy);
   const ik_trajectory eigen = solve_trajectory(s, trc, first, last, opt);
   const ik_trajectory ceres = solve_trajectory(s, trc, first, last, opt, {}, ceres_backend::ik_minimiser{});
   REQUIRE(ceres.reports.size() == eigen.reports.size());
-  double worst_relative = 0, worst_deg = 0;
+  double worst_relative = 0, worst_deg = 0, worst_excess = -1;
   for (std::size_t f = 0; f < eigen.reports.size(); ++f) {
     CAPTURE(f);
     REQUIRE(ceres.reports[f].ok());
     const double a = ceres.reports[f].cost, b = eigen.reports[f].cost;
     worst_relative = std::max(worst_relative, std::abs(a - b) / b);
+    worst_excess = std::max(worst_excess, (a - b) / b);
     for (index_t c = 0; c < m.num_coordinates(); ++c) {
       const auto& coord = m.coordinates()[static_cast<std::size_t>(c)];
       const double q = ceres.coordinates(static_cast<index_t>(f), c);
@@ -47,11 +52,17 @@ TEST_CASE("Ceres IK reaches the Eigen LM's cost on OpenSim's gait trial", "[cere
     }
   }
   INFO("Ceres vs Eigen LM on the gait trial: largest relative cost difference " << worst_relative
-                                                                                << ", largest coordinate difference " << worst_deg << " deg");
-  // Both stop on the same gradient test (accuracy 1e-5): the costs agree to far below the
-  // 1e-9-relative margin the OpenSim comparison allows per frame, the angles to 1e-3 deg.
-  CHECK(worst_relative < 1e-9);
-  CHECK(worst_deg < 1e-3);
+                                                                                << ", largest coordinate difference " << worst_deg << " deg, largest excess " << worst_excess);
+  if (opt.accuracy >= 1e-6) {
+    // Both stop on the same gradient test, where the cost is flat: measured 2.3e-5 relative
+    // (either solver may be the lower one) and 0.13 deg at the setup's 1e-5.
+    CHECK(worst_relative < 1e-4);
+    CHECK(worst_deg < 0.5);
+  } else {
+    // Converged: the same minimum (measured 4.3e-11 relative, 1.8e-6 deg at 1e-10).
+    CHECK(worst_relative < 1e-9);
+    CHECK(worst_deg < 1e-4);
+  }
 }
 
 TEST_CASE("Ceres IK recovers random poses of the built-in model from exact markers", "[ceres][ik]") {

@@ -1,6 +1,6 @@
 // The Ceres reprojection cost: value equals Camera::project, Jacobians equal finite differences,
 // and a tiny Ceres solve moves a perturbed point back onto its rays.
-#include <catch2/catch.hpp>
+#include "support/catch_with_ceres.hpp"
 
 #include <ceres/ceres.h>
 

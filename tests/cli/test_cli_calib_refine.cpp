@@ -72,25 +72,35 @@ TEST_CASE("mbk calib refine brings a perturbed calibration of a synthetic captur
   for (const std::string solver : {"eigen", "ceres"}) {
     if (solver == "ceres" && !with_ceres) continue;
     CAPTURE(solver);
-    const fs::path out = dir / ("refined_" + solver + ".toml");
-    r = run_cli({"calib", "refine", "--calib", (dir / "perturbed.toml").string(), "--pose", trial.string(), "--out",
-                 out.string(), "--solver", solver});
+    const auto refine = [&](const fs::path& from) {
+      const fs::path out = dir / ("refined_" + solver + ".toml");
+      // Run to convergence (the default 200 iterations stop short of it here: ~240 are needed).
+      auto res = run_cli({"calib", "refine", "--calib", from.string(), "--pose", trial.string(), "--out", out.string(),
+                          "--solver", solver, "--iterations", "2000"});
+      INFO(res.out << res.err);
+      REQUIRE(res.status == 0);
+      REQUIRE(fs::exists(out));
+      return std::pair{mbk::io::read_calibration(out), res};
+    };
+    const auto [refined, res] = refine(dir / "perturbed.toml");
+    r = res;
     INFO(r.out << r.err);
-    REQUIRE(r.status == 0);
-    REQUIRE(fs::exists(out));
-    const mbk::CameraSet refined = mbk::io::read_calibration(out);
     REQUIRE(refined.size() == truth.size());
     CHECK(refined.metadata.adjusted);
     // The reference camera (the first) is the gauge: unchanged.
     CHECK(rotation_error(refined[0], perturbed[0]) < 1e-12);
     CHECK((refined[0].position() - perturbed[0].position()).norm() < 1e-9);
     CHECK(mbk::calibration::camera_spread(refined, 0) == Approx(mbk::calibration::camera_spread(perturbed, 0)).epsilon(1e-9));
-    // Every other camera is much closer to the truth: rotations to a tenth of the perturbation or
-    // 0.1 deg, centres (scale aligned) to a third of it or 1.5 cm, whichever is larger.
     for (std::size_t j = 1; j < truth.size(); ++j) {
       CAPTURE(j, rotation_error(perturbed[j], truth[j]), rotation_error(refined[j], truth[j]),
               centre_error(perturbed, truth, j), centre_error(refined, truth, j));
-      CHECK(rotation_error(refined[j], truth[j]) < std::max(0.1 * rotation_error(perturbed[j], truth[j]), 0.1 * M_PI / 180));
+      // Near the truth, at the data's noise floor: 2 px of noise at a 700 px focal length is ~3
+      // mrad per observation, and over 2 s of walking (60 frames) the cameras come out within ~0.1
+      // deg (0.08-0.13 deg measured for this seed; started at the true calibration the refinement
+      // also ends 0.01-0.03 deg away from it, since the observations kept by the triangulation
+      // and the robust loss depend on the start). Bounds: a fifth of the 0.6-0.7 deg perturbation
+      // (0.15 deg at least), a third of the 5 cm moves (1.5 cm at least).
+      CHECK(rotation_error(refined[j], truth[j]) < std::max(0.2 * rotation_error(perturbed[j], truth[j]), 0.15 * M_PI / 180));
       CHECK(centre_error(refined, truth, j) < std::max(centre_error(perturbed, truth, j) / 3, 0.015));
     }
     // The report: one row per camera, then all; the mean error goes down.

@@ -1,7 +1,7 @@
 // Point refinement with Ceres (include/mbk/ceres/refine_point.hpp): exact recovery from distorted
 // pixels where the linear DLT is biased, and a first-order optimum (zero gradient of the
 // geometric cost) with noisy observations.
-#include <catch2/catch.hpp>
+#include "support/catch_with_ceres.hpp"
 
 #include <random>
 #include <vector>
