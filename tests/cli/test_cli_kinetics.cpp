@@ -4,15 +4,19 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
+#include <sstream>
 
 #include <cmath>
 #include <numbers>
 
 #include <nlohmann/json.hpp>
 
+#include "mbk/io/atomic_file.hpp"
 #include "mbk/io/storage_file.hpp"
 #include "mbk/kinematics/builtin_model.hpp"
+#include "mbk/kinetics/builtin_inertia.hpp"
 #include "support/run_cli.hpp"
 #include "support/shared_data.hpp"
 #include "support/temp_dir.hpp"
@@ -22,7 +26,37 @@ using mbk::test::run_cli;
 
 namespace {
 const std::string id_dir = "opensim/gait2354-walk-id";
+
+// A squat on the built-in model (hips, knees, ankles and trunk flexing together, 1 s at 60 Hz),
+// written as mbk ik writes motions (degrees, model coordinate names); returns the .mot path.
+fs::path write_builtin_squat(const fs::path& dir) {
+  const mbk::kinematics::model m = mbk::kinematics::builtin_full_body_model();
+  std::vector<std::string> names;
+  for (const auto& c : m.coordinates()) names.push_back(c.name);
+  const mbk::index_t n = 61;
+  mbk::Storage motion(names, n, true);
+  const auto q0 = m.default_coordinates();
+  for (mbk::index_t i = 0; i < n; ++i) {
+    const double t = double(i) / 60.0, s = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * t);
+    motion.times()[static_cast<std::size_t>(i)] = t;
+    for (mbk::index_t c = 0; c < m.num_coordinates(); ++c) {
+      const auto& co = m.coordinates()[static_cast<std::size_t>(c)];
+      motion.values()(i, c) = co.motion == mbk::kinematics::motion_type::rotational ? q0[c] * 180 / std::numbers::pi : q0[c];
+    }
+    for (const char* side : {"_r", "_l"}) {
+      motion.values()(i, *m.find_coordinate(std::string("hip_flexion") + side)) = 70 * s;
+      motion.values()(i, *m.find_coordinate(std::string("knee_angle") + side)) = -100 * s;
+      motion.values()(i, *m.find_coordinate(std::string("ankle_angle") + side)) = 25 * s;
+      motion.values()(i, *m.find_coordinate(std::string("arm_flex") + side)) = 60 * s;
+    }
+    motion.values()(i, *m.find_coordinate("lumbar_extension")) = -30 * s;
+    motion.values()(i, *m.find_coordinate("pelvis_ty")) = q0[*m.find_coordinate("pelvis_ty")] - 0.3 * s;
+  }
+  const auto mot = dir / "squat.mot";
+  mbk::io::write_storage(mot, motion, {});
+  return mot;
 }
+}  // namespace
 
 TEST_CASE("mbk kinetics on OpenSim's gait2354 setup: OpenSim's columns and frames, reference agreement", "[cli][shared]") {
   MBK_REQUIRE_SHARED(id_dir);
@@ -103,33 +137,10 @@ TEST_CASE("mbk kinetics --grf estimated on the gait2354 setup: no residual force
 }
 
 TEST_CASE("mbk kinetics --model builtin and mbk ergonomics on a built-in motion", "[cli]") {
-  // A squat on the built-in model (hips, knees, ankles and trunk flexing together, 1 s), written as
-  // mbk ik writes motions (degrees, model coordinate names).
   const auto dir = mbk::test::temp_dir("cli-kinetics-builtin");
-  const mbk::kinematics::model m = mbk::kinematics::builtin_full_body_model();
-  std::vector<std::string> names;
-  for (const auto& c : m.coordinates()) names.push_back(c.name);
+  const auto mot = write_builtin_squat(dir);
   const mbk::index_t n = 61;
-  mbk::Storage motion(names, n, true);
-  const auto q0 = m.default_coordinates();
-  for (mbk::index_t i = 0; i < n; ++i) {
-    const double t = double(i) / 60.0, s = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * t);
-    motion.times()[static_cast<std::size_t>(i)] = t;
-    for (mbk::index_t c = 0; c < m.num_coordinates(); ++c) {
-      const auto& co = m.coordinates()[static_cast<std::size_t>(c)];
-      motion.values()(i, c) = co.motion == mbk::kinematics::motion_type::rotational ? q0[c] * 180 / std::numbers::pi : q0[c];
-    }
-    for (const char* side : {"_r", "_l"}) {
-      motion.values()(i, *m.find_coordinate(std::string("hip_flexion") + side)) = 70 * s;
-      motion.values()(i, *m.find_coordinate(std::string("knee_angle") + side)) = -100 * s;
-      motion.values()(i, *m.find_coordinate(std::string("ankle_angle") + side)) = 25 * s;
-      motion.values()(i, *m.find_coordinate(std::string("arm_flex") + side)) = 60 * s;
-    }
-    motion.values()(i, *m.find_coordinate("lumbar_extension")) = -30 * s;
-    motion.values()(i, *m.find_coordinate("pelvis_ty")) = q0[*m.find_coordinate("pelvis_ty")] - 0.3 * s;
-  }
-  const auto mot = dir / "squat.mot", out = dir / "id.sto", report = dir / "report.json", scores = dir / "scores.json";
-  mbk::io::write_storage(mot, motion, {});
+  const auto out = dir / "id.sto", report = dir / "report.json", scores = dir / "scores.json";
   // --estimate-grf: the issue's spelling of --grf estimated (the gait case above uses the other)
   const auto r = run_cli({"kinetics", "--mot", mot.string(), "--model", "builtin", "--mass", "70", "--estimate-grf", "--out",
                           out.string(), "--report", report.string(), "--filter", "butterworth-spline"});
@@ -192,5 +203,127 @@ TEST_CASE("mbk kinetics: usage errors exit 2, bad files exit 1, nothing written"
   CHECK(run_cli({"kinetics", "--mot", (dir / "absent.mot").string(), "--model", (dir / "absent.osim").string(), "--out", out})
             .status == 1);
   CHECK(!fs::exists(out));
+  fs::remove_all(dir);
+}
+
+namespace {
+
+// mbk kinetics on the squat with the built-in model, estimated ground reaction; returns the forces.
+mbk::Storage builtin_forces(const fs::path& mot, const fs::path& out, std::vector<std::string> extra) {
+  std::vector<std::string> args{"kinetics", "--mot", mot.string(), "--model", "builtin", "--estimate-grf", "--out", out.string(),
+                                "--filter", "butterworth-spline"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const auto r = run_cli(args);
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  return mbk::io::read_storage(out);
+}
+
+double max_abs_difference(const mbk::Storage& a, const mbk::Storage& b, const std::string& column) {
+  double d = 0;
+  const auto ca = a.column(column), cb = b.column(column);
+  for (mbk::index_t i = 0; i < a.rows(); ++i) d = std::max(d, std::abs(ca[i] - cb[i]));
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("mbk kinetics --anthropometry: stature, mass, sex and segment masses from the JSON", "[cli]") {
+  const auto dir = mbk::test::temp_dir("cli-kinetics-anthro");
+  const auto mot = write_builtin_squat(dir);
+  const double H = 1.82, M = 81.5, sex = 1.0;
+  // The de Leva masses of that subject's bodies, written as the pipeline writes segment masses:
+  // --anthropometry must then reproduce --height --mass --sex exactly (the stature, mass and sex
+  // read, every segment on its body).
+  const auto deleva = mbk::kinetics::builtin_model_with_inertia({H, sex}, M);
+  nlohmann::json a{{"height_m", H}, {"mass_kg", M}, {"sex", sex}};
+  for (const char* seg : {"head", "torso", "pelvis", "upper_arm_r", "forearm_r", "hand_r", "thigh_r", "shank_r", "foot_r",
+                          "upper_arm_l", "forearm_l", "hand_l", "thigh_l", "shank_l", "foot_l"}) {
+    const auto body = mbk::kinetics::builtin_body_of_segment(seg);
+    REQUIRE(body);
+    a["segment_mass_kg"][seg] = deleva.bodies()[static_cast<std::size_t>(*deleva.find_body(*body))].mass;
+  }
+  mbk::io::write_file_atomically(dir / "a.json", a.dump());
+  const auto ref = builtin_forces(mot, dir / "ref.sto", {"--height", "1.82", "--mass", "81.5", "--sex", "1"});
+  const auto from_file = builtin_forces(mot, dir / "file.sto", {"--anthropometry", (dir / "a.json").string()});
+  for (const auto& c : ref.column_names()) {
+    CAPTURE(c);
+    CHECK(max_abs_difference(ref, from_file, c) < 1e-6);
+  }
+  // Heavier thighs: the hip moments change, the lumbar moment does not (in the pelvis-rooted tree
+  // it is the upper body's requirement alone, computed from the hands down).
+  a["segment_mass_kg"]["thigh_r"] = 2 * a["segment_mass_kg"]["thigh_r"].get<double>();
+  mbk::io::write_file_atomically(dir / "b.json", a.dump());
+  const auto heavy = builtin_forces(mot, dir / "heavy.sto", {"--anthropometry", (dir / "b.json").string()});
+  CHECK(max_abs_difference(ref, heavy, "hip_flexion_r_moment") > 1.0);
+  CHECK(max_abs_difference(ref, heavy, "lumbar_extension_moment") < 1e-6);
+  // An explicit --mass wins, the segment masses scaled with it: inverse dynamics is linear in the
+  // masses, so twice the mass gives twice every generalised force.
+  const auto doubled = builtin_forces(mot, dir / "double.sto", {"--anthropometry", (dir / "a.json").string(), "--mass", "163"});
+  for (const char* c : {"hip_flexion_r_moment", "knee_angle_l_moment", "lumbar_extension_moment", "arm_flex_r_moment"}) {
+    CAPTURE(c);
+    const auto d = doubled.column(c), r = ref.column(c);
+    for (mbk::index_t i = 0; i < ref.rows(); ++i) CHECK(d[i] == Approx(2 * r[i]).margin(1e-6));
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("mbk kinetics --anthropometry reads mbk anthropometry's JSON (rest-pose procedural body)", "[cli]") {
+  const auto dir = mbk::test::temp_dir("cli-kinetics-anthro-measured");
+  const auto mot = write_builtin_squat(dir);
+  auto r = run_cli({"anthropometry", "--rest-pose", "--body", "procedural", "--stature", "1.78", "--sex", "m", "--out",
+                    (dir / "a.json").string()});
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(mbk::io::read_file(dir / "a.json"));
+  const double weight = j["weight_kg"].get<double>();
+  const auto measured = builtin_forces(mot, dir / "m.sto", {"--anthropometry", (dir / "a.json").string()});
+  // The estimated ground reaction carries the whole weight: no residual at the root, whatever
+  // the segment values.
+  for (mbk::index_t i = 0; i < measured.rows(); ++i) CHECK(std::abs(measured.column("pelvis_ty_force")[i]) < 1e-6);
+  // Same stature, weight and sex with de Leva's segments: the measured segments (masses, and the
+  // centres of mass and inertias of the trunk and legs) move the moments, but not beyond the
+  // differences between body-segment tables (a few tens of percent of the de Leva moment).
+  std::ostringstream w;
+  w.precision(17);
+  w << weight;
+  const auto deleva = builtin_forces(mot, dir / "d.sto", {"--height", "1.78", "--mass", w.str(), "--sex", "1"});
+  for (const char* c : {"hip_flexion_r_moment", "knee_angle_r_moment", "lumbar_extension_moment"}) {
+    CAPTURE(c);
+    double peak = 0;
+    for (mbk::index_t i = 0; i < deleva.rows(); ++i) peak = std::max(peak, std::abs(deleva.column(c)[i]));
+    const double d = max_abs_difference(measured, deleva, c);
+    CHECK(d > 1e-3);
+    CHECK(d < 0.5 * peak);
+  }
+  fs::remove_all(dir);
+}
+
+TEST_CASE("mbk kinetics --anthropometry: bad files exit 1 naming the file and field, misuse exits 2", "[cli]") {
+  const auto dir = mbk::test::temp_dir("cli-kinetics-anthro-bad");
+  const auto mot = write_builtin_squat(dir);
+  const auto out = dir / "out.sto";
+  const auto fails_with = [&](const std::string& text, const std::string& field) {
+    mbk::io::write_file_atomically(dir / "bad.json", text);
+    const auto r = run_cli({"kinetics", "--mot", mot.string(), "--model", "builtin", "--anthropometry", (dir / "bad.json").string(),
+                            "--out", out.string()});
+    CAPTURE(text);
+    CHECK(r.status == 1);
+    CHECK(r.err.find("bad.json") != std::string::npos);
+    CHECK(r.err.find(field) != std::string::npos);
+  };
+  fails_with("{\"height_m\": 1.8", "JSON");                                          // truncated
+  fails_with("{\"mass_kg\": 70}", "height_m");                                       // no stature
+  fails_with("{\"height_m\": 18, \"mass_kg\": 70}", "height_m");                     // centimetres?
+  fails_with("{\"height_m\": 1.8}", "mass_kg");                                      // no mass
+  fails_with("{\"height_m\": 1.8, \"weight_kg\": \"heavy\"}", "weight_kg");          // not a number
+  fails_with("{\"height_m\": 1.8, \"mass_kg\": 70, \"segments\": {}}", "segments");  // not an array
+  fails_with("{\"height_m\": 1.8, \"mass_kg\": 70, \"segment_mass_kg\": {\"thigh_r\": -1}}", "segment_mass_kg.thigh_r");
+  CHECK(!fs::exists(out));
+  CHECK(run_cli({"kinetics", "--mot", mot.string(), "--model", "m.osim", "--anthropometry", "a.json", "--out", out.string()})
+            .status == 2);
+  CHECK(run_cli({"kinetics", "--mot", mot.string(), "--model", "builtin", "--anthropometry", (dir / "absent.json").string(),
+                 "--out", out.string()})
+            .status == 1);
   fs::remove_all(dir);
 }

@@ -24,7 +24,8 @@ fs::path synthesise_and_run(const fs::path& dir) {
   REQUIRE(r.status == 0);
   for (const char* f : {"calibration/calib.toml", "pose/cam01_json/cam01_000000000000_keypoints.json",
                         "ground_truth/keypoints.trc", "ground_truth/markers.trc", "ground_truth/joint_angles.mot",
-                        "ground_truth/anthropometry.json", "ground_truth/subject.json"})
+                        "ground_truth/anthropometry.json", "ground_truth/subject.json", "ground_truth/joint_moments.sto",
+                        "ground_truth/lumbar_load.json"})
     CHECK(fs::exists(trial / f));
   r = mbk::test::run_cli({"pipeline", trial.string()});
   INFO(r.err);
@@ -50,6 +51,36 @@ TEST_CASE("mbk synth writes a Pose2Sim trial with ground truth, mbk pipeline wri
   const std::string html = mbk::io::read_file(trial / "report.html");
   CHECK(html.find("<svg") != std::string::npos);
   CHECK(html.find("Accuracy against the ground truth") != std::string::npos);
+  // Kinetics: loads.sto with OpenSim's inverse-dynamics columns at the motion's frames, the L5/S1
+  // series, joint-moment errors against the ground truth, the Loads section with the NIOSH limits.
+  const mbk::Storage loads = mbk::io::read_storage(trial / "loads.sto");
+  const mbk::Storage motion = mbk::io::read_storage(trial / "kinematics/squat.mot");
+  CHECK(loads.rows() == motion.rows());
+  for (const char* c : {"hip_flexion_r_moment", "knee_angle_l_moment", "lumbar_extension_moment", "pelvis_ty_force"})
+    CHECK(loads.column_index(c).has_value());
+  const auto lumbar = nlohmann::json::parse(mbk::io::read_file(trial / "lumbar_load.json"));
+  CHECK(lumbar["frames"].size() == static_cast<std::size_t>(loads.rows()));
+  CHECK(lumbar["peak_compression_N"].get<double>() > 0);
+  for (const char* c : {"hip_flexion_r_moment", "knee_angle_r_moment", "lumbar_extension_moment"}) {
+    CAPTURE(c);
+    REQUIRE(acc["joint_moment_rmse_Nm"].contains(c));
+    REQUIRE(acc["joint_moment_rmse_percent_of_range"].contains(c));
+    CHECK(acc["joint_moment_rmse_Nm"][c].get<double>() >= 0);
+  }
+  CHECK(acc.contains("peak_l5s1_compression_N"));
+  CHECK(acc.contains("joint_moment_note"));  // the lift's box, which the pipeline does not model
+  CHECK(html.find("<h2>Loads</h2>") != std::string::npos);
+  CHECK(html.find("NIOSH action limit 3.4 kN") != std::string::npos);
+  CHECK(html.find("Joint moments against the ground truth") != std::string::npos);
+  // Disabled: reported as skipped, no loads written.
+  fs::remove(trial / "loads.sto");
+  mbk::io::write_file_atomically(dir / "no_kinetics.toml", "[kinetics]\nenabled = false\n");
+  const auto r = mbk::test::run_cli({"pipeline", trial.string(), "--config", (dir / "no_kinetics.toml").string()});
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(r.err.find("kinetics: skipped (kinetics.enabled = false)") != std::string::npos);
+  CHECK(!fs::exists(trial / "loads.sto"));
+  CHECK(mbk::io::read_file(trial / "report.html").find("kinetics stage was skipped") != std::string::npos);
   fs::remove_all(dir);
 }
 
@@ -91,8 +122,13 @@ TEST_CASE("mbk pipeline and mbk synth: usage errors exit 2, bad projects and con
   r = mbk::test::run_cli({"pipeline", (dir / "empty").string(), "--config", (dir / "typo.toml").string()});
   CHECK(r.status == 1);
   CHECK(r.err.find("unknown key") != std::string::npos);
+  mbk::io::write_file_atomically(dir / "filter.toml", "[kinetics]\nfilter = \"spline\"\n");
+  r = mbk::test::run_cli({"pipeline", (dir / "empty").string(), "--config", (dir / "filter.toml").string()});
+  CHECK(r.status == 1);
+  CHECK(r.err.find("kinetics.filter") != std::string::npos);
   r = mbk::test::run_cli({"pipeline", "--print-config"});
   CHECK(r.status == 0);
   CHECK(r.out.find("cutoff_hz = 6") != std::string::npos);
+  CHECK(r.out.find("[kinetics]") != std::string::npos);
   fs::remove_all(dir);
 }

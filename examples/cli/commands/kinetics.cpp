@@ -13,6 +13,8 @@
 #include "args.hpp"
 #include "command.hpp"
 #include "mbk/io/atomic_file.hpp"
+#include "mbk/io/kinetics_anthropometry.hpp"
+#include "mbk/io/lumbar_report.hpp"
 #include "mbk/io/opensim_tools.hpp"
 #include "mbk/io/osim.hpp"
 #include "mbk/io/storage_file.hpp"
@@ -22,7 +24,7 @@
 #include "mbk/kinetics/estimated_ground_reaction.hpp"
 #include "mbk/kinetics/measured_loads.hpp"
 #include "mbk/kinetics/motion_dynamics.hpp"
-#include "mbk/workload/lumbar_load.hpp"
+#include "mbk/workload/motion_loads.hpp"
 
 namespace {
 
@@ -30,7 +32,7 @@ namespace fs = std::filesystem;
 using mbk::index_t;
 
 struct kinetics_request {
-  std::string mot, model, setup, grf, grf_setup, grf_out, out, report;
+  std::string mot, model, setup, grf, grf_setup, grf_out, out, report, anthropometry;
   std::string filter = "opensim";
   double cutoff = 6.0;
   bool cutoff_given = false;
@@ -38,6 +40,7 @@ struct kinetics_request {
   std::vector<std::string> load_bodies;
   std::string lumbar_joint;
   double height = 0, mass = 0, sex = 0;  ///< built-in model: stature (m), body mass (kg), -1 female .. 1 male
+  bool sex_given = false;
   double floor_height = -1e300;          ///< estimated GRF: floor height along -g (default: from the motion)
   [[nodiscard]] bool builtin() const { return model == "builtin"; }
   [[nodiscard]] bool estimated() const { return grf == "estimated"; }
@@ -53,7 +56,7 @@ kinetics_request parse_request(mbk::cli::arguments args, bool& help) {
   kinetics_request r;
   double cutoff = -1e300;
   mbk::cli::arg_parser p(
-      "kinetics --mot IK.mot --model M.osim|builtin [--height H --mass KG] [--setup ID.xml] "
+      "kinetics --mot IK.mot --model M.osim|builtin [--anthropometry A.json] [--height H --mass KG] [--setup ID.xml] "
       "[--grf GRF.mot --grf-setup GRF.xml | --grf estimated | --estimate-grf [--grf-out GRF.mot]] "
       "[--hand-load KG --load-body B ...] --out loads.sto [--report report.json]",
       "Inverse dynamics of a motion (OpenSim's InverseDynamicsTool): the coordinates are low-pass\n"
@@ -66,7 +69,10 @@ kinetics_request parse_request(mbk::cli::arguments args, bool& help) {
       "contact (heel / toe markers low and slow) and the lever rule on the centre of pressure\n"
       "(kinetics/estimated_ground_reaction.hpp); --grf-out writes that estimate. --model builtin is the\n"
       "built-in full-body model at --height with de Leva (1996) segment masses for --mass (--sex -1\n"
-      "female .. 1 male). --setup reads an\n"
+      "female .. 1 male); --anthropometry A.json takes the stature, body mass, sex and segment masses\n"
+      "(centres of mass and inertias of a procedural rest-pose measurement) from `mbk anthropometry`'s\n"
+      "or the pipeline's JSON (io/kinetics_anthropometry.hpp; explicit --height / --mass / --sex win,\n"
+      "segment masses then scaled to --mass). --setup reads an\n"
       "InverseDynamicsTool setup (model, motion, external loads, cut-off, time range; paths relative to\n"
       "it); explicit options override it. --hand-load KG adds a carried mass split evenly between the\n"
       "--load-body bodies, moving with their origins (force m (g - a)). --report writes the L5/S1 disc\n"
@@ -74,9 +80,12 @@ kinetics_request parse_request(mbk::cli::arguments args, bool& help) {
       "reaction, in that joint's child body frame (x anterior, y up).");
   p.option("mot", "IK.mot", "coordinates (an IK result)", &r.mot);
   p.option("model", "M.osim|builtin", "OpenSim model, or the built-in full-body model", &r.model);
-  p.option("height", "H", "built-in model: stature, m (default 1.75)", &r.height);
-  p.option("mass", "KG", "built-in model: body mass, kg (required with builtin)", &r.mass);
-  p.option("sex", "S", "built-in model: -1 female .. 1 male (default 0, the average)", &r.sex);
+  p.option("anthropometry", "A.json", "built-in model: stature, mass, sex and segment masses from this file",
+           &r.anthropometry);
+  p.option("height", "H", "built-in model: stature, m (default: --anthropometry's, else 1.75)", &r.height);
+  p.option("mass", "KG", "built-in model: body mass, kg (required with builtin unless --anthropometry)", &r.mass);
+  double sex = -1e300;
+  p.option("sex", "S", "built-in model: -1 female .. 1 male (default: --anthropometry's, else 0, the average)", &sex);
   p.option("setup", "ID.xml", "OpenSim InverseDynamicsTool setup", &r.setup);
   p.option("grf", "GRF.mot|estimated", "measured external loads data, or 'estimated' (no force plates)", &r.grf);
   bool estimate_grf = false;
@@ -107,37 +116,20 @@ kinetics_request parse_request(mbk::cli::arguments args, bool& help) {
     throw mbk::cli::usage_error("--grf and --grf-setup go together");
   if (r.estimated() && !r.grf_setup.empty()) throw mbk::cli::usage_error("--grf estimated takes no --grf-setup");
   if (!r.grf_out.empty() && !r.estimated()) throw mbk::cli::usage_error("--grf-out applies to --grf estimated");
-  if (r.builtin() && !(r.mass > 0)) throw mbk::cli::usage_error("--model builtin needs --mass KG");
-  if (!r.builtin() && (r.height != 0 || r.mass != 0 || r.sex != 0))
-    throw mbk::cli::usage_error("--height, --mass and --sex apply to --model builtin");
+  if (r.builtin() && !(r.mass > 0) && r.anthropometry.empty())
+    throw mbk::cli::usage_error("--model builtin needs --mass KG or --anthropometry A.json");
+  if (r.mass < 0) throw mbk::cli::usage_error("--mass: expected a body mass in kg");
+  if (!r.builtin() && (r.height != 0 || r.mass != 0 || r.sex_given || !r.anthropometry.empty()))
+    throw mbk::cli::usage_error("--height, --mass, --sex and --anthropometry apply to --model builtin");
   if (r.height != 0 && !(r.height > 0.5 && r.height < 3.0)) throw mbk::cli::usage_error("--height: expected a stature in metres");
+  r.sex_given = sex != -1e300;
+  if (r.sex_given) r.sex = sex;
   if (!(r.sex >= -1 && r.sex <= 1)) throw mbk::cli::usage_error("--sex: expected -1 .. 1");
   if (r.lumbar_joint.empty()) r.lumbar_joint = r.builtin() ? "torso" : "back";
   if (r.hand_load < 0 || (r.hand_load > 0 && r.load_bodies.empty()))
     throw mbk::cli::usage_error("--hand-load: expected a mass >= 0 kg and at least one --load-body");
   return r;
 }
-
-// The loads of a frame: the measured or estimated ground reactions (if any) plus the carried mass.
-struct frame_loads {
-  const mbk::kinetics::measured_loads* measured = nullptr;
-  const mbk::kinetics::estimated_ground_reaction* estimated = nullptr;
-  std::vector<index_t> carriers;
-  double carried_mass = 0;
-  Eigen::Vector3d gravity;
-
-  template <class Kinematics>
-  void evaluate(double t, const Kinematics& kin, std::vector<mbk::kinetics::external_load<double>>& out) const {
-    out.clear();
-    if (measured) measured->evaluate(t, kin, out);
-    if (estimated) estimated->evaluate(t, kin, out);
-    for (const index_t b : carriers) {
-      const auto& p = kin.body_pose[static_cast<std::size_t>(b)].p;
-      const Eigen::Vector3d a(p[0].dd, p[1].dd, p[2].dd), at(p[0].v, p[1].v, p[2].v);
-      out.push_back({b, carried_mass / double(carriers.size()) * (gravity - a), at, Eigen::Vector3d::Zero()});
-    }
-  }
-};
 
 // Columns of --grf-out: per foot (r_, l_) force, point and free torque in ground, OpenSim's
 // ExternalLoads layout (ground_force_v*, ground_force_p*, ground_torque_*).
@@ -160,6 +152,36 @@ void record_estimate(mbk::Storage& s, std::size_t i, double t, const mbk::kineti
   }
 }
 
+// The built-in model of the subject: stature, mass and sex from --anthropometry (explicit
+// --height / --mass / --sex win), its measured segments on their bodies (io/kinetics_anthropometry.hpp).
+// With an explicit --mass the measured segment masses (and inertias) are scaled to it; with an
+// explicit --height that differs from the file's, the measured centres of mass and inertias no
+// longer sit on the model's segments and only the masses are kept.
+mbk::kinematics::model builtin_subject(const kinetics_request& r) {
+  mbk::kinematics::builtin_model_options bo;
+  bo.sex = r.sex;
+  if (r.height > 0) bo.height = r.height;
+  double mass = r.mass;
+  std::vector<mbk::kinetics::measured_segment> segments;
+  if (!r.anthropometry.empty()) {
+    auto a = mbk::io::read_anthropometry_for_kinetics(r.anthropometry);
+    if (!(r.height > 0)) bo.height = a.height_m;
+    if (!r.sex_given && a.sex) bo.sex = *a.sex;
+    if (!(mass > 0)) mass = a.mass_kg;
+    const double factor = mass / a.mass_kg;
+    const bool same_skeleton = std::abs(bo.height - a.height_m) < 1e-3 && (!a.sex || std::abs(bo.sex - *a.sex) < 1e-9);
+    for (auto& s : a.segments) {
+      s.mass *= factor;
+      if (s.inertia) *s.inertia *= factor;
+      if (!same_skeleton) s.center.reset(), s.inertia.reset();
+    }
+    segments = std::move(a.segments);
+    std::cerr << "built-in model from " << r.anthropometry << ": stature " << bo.height << " m, mass " << mass << " kg, sex "
+              << bo.sex << ", " << segments.size() << " measured segments\n";
+  }
+  return mbk::kinetics::builtin_model_with_inertia(bo, mass, segments);
+}
+
 int kinetics_command(mbk::cli::arguments args) {
   bool help = false;
   kinetics_request r = parse_request(args, help);
@@ -177,10 +199,7 @@ int kinetics_command(mbk::cli::arguments args) {
   if (r.model.empty()) throw mbk::cli::usage_error("missing --model M.osim|builtin (or a --setup naming one)");
   if (r.mot.empty()) throw mbk::cli::usage_error("missing --mot IK.mot (or a --setup naming one)");
 
-  mbk::kinematics::builtin_model_options bo;
-  if (r.height > 0) bo.height = r.height;
-  bo.sex = r.sex;
-  const auto model = r.builtin() ? mbk::kinetics::builtin_model_with_inertia(bo, r.mass) : mbk::io::read_osim(r.model);
+  const mbk::kinematics::model model = r.builtin() ? builtin_subject(r) : mbk::io::read_osim(r.model);
   const Eigen::Vector3d gravity = r.builtin() ? mbk::kinetics::standard_gravity() : mbk::io::read_osim_gravity(r.model);
   const mbk::Storage motion = mbk::io::read_storage(r.mot);
   const mbk::MatXRowMajor<double> q = mbk::kinematics::storage_to_motion(model, motion, false);
@@ -202,76 +221,48 @@ int kinetics_command(mbk::cli::arguments args) {
   }
   const std::vector<double> frames =
       traj.frames_between(t0.value_or(times.front()), t1.value_or(times.back()));
-  std::optional<mbk::kinetics::estimated_ground_reaction> estimated;
-  if (r.estimated()) {
-    mbk::kinetics::ground_contact_options go;
-    if (r.floor_height != -1e300) go.floor_height = r.floor_height;
-    estimated.emplace(model, mbk::kinetics::default_feet(model), gravity, go);
-    estimated->calibrate(traj, frames);
-    std::cerr << "estimated ground reaction: floor at " << estimated->floor_height() << " m, floor velocity "
-              << estimated->floor_velocity().transpose() << " m/s\n";
-  }
-  frame_loads loads{measured ? &*measured : nullptr, estimated ? &*estimated : nullptr, {}, r.hand_load, gravity};
+  mbk::workload::motion_load_options lo;
+  lo.gravity = gravity;
+  lo.measured = measured ? &*measured : nullptr;
+  lo.estimate_ground_reaction = r.estimated();
+  if (r.floor_height != -1e300) lo.contact.floor_height = r.floor_height;
+  lo.carried_mass = r.hand_load;
   for (const auto& name : r.load_bodies) {
     const auto b = model.find_body(name);
     if (!b) throw mbk::cli::usage_error("--load-body: no body '" + name + "' in " + r.model);
-    loads.carriers.push_back(*b);
+    lo.carriers.push_back(*b);
   }
-
-  const std::optional<index_t> lumbar = r.report.empty() ? std::nullopt : model.find_joint(r.lumbar_joint);
-  if (!r.report.empty() && !lumbar)
-    throw mbk::cli::usage_error("--lumbar-joint: no joint '" + r.lumbar_joint + "' in " + r.model);
-  nlohmann::json series = nlohmann::json::array();
-  double peak = -1, peak_time = 0;
-  mbk::Storage grf_estimate(estimated_grf_columns(), estimated && !r.grf_out.empty() ? static_cast<index_t>(frames.size()) : 0,
+  if (!r.report.empty()) {
+    lo.lumbar_joint = model.find_joint(r.lumbar_joint);
+    if (!lo.lumbar_joint) throw mbk::cli::usage_error("--lumbar-joint: no joint '" + r.lumbar_joint + "' in " + r.model);
+  }
+  mbk::Storage grf_estimate(estimated_grf_columns(), r.estimated() && !r.grf_out.empty() ? static_cast<index_t>(frames.size()) : 0,
                             false);
-  const auto per_frame = [&](std::size_t i, const mbk::kinetics::dynamics_workspace<double>& ws) {
-    if (grf_estimate.rows() > 0) record_estimate(grf_estimate, i, frames[i], estimated->estimate(ws.kinematics));
-    if (!lumbar) return;
-    // The joint's reaction on its child (the upper body) in the child's frame.
-    const auto j = static_cast<std::size_t>(*lumbar);
-    const index_t child = model.tree(*lumbar).child;
-    Eigen::Matrix3d R;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) R(a, b) = ws.kinematics.body_pose[static_cast<std::size_t>(child)].R(a, b).v;
-    const auto load = mbk::workload::lumbar_disc_load(R.transpose() * ws.joint_force[j], R.transpose() * ws.joint_moment[j]);
-    series.push_back({{"time", frames[i]},
-                      {"compression", load.compression},
-                      {"shear_anteroposterior", load.shear_anteroposterior},
-                      {"shear_lateral", load.shear_lateral},
-                      {"extensor_moment", load.extensor_moment}});
-    if (load.compression > peak) {
-      peak = load.compression;
-      peak_time = frames[i];
-    }
-  };
-  const mbk::Storage out = mbk::kinetics::inverse_dynamics_over_time(model, traj, frames, loads, gravity, per_frame);
+  const auto result = mbk::workload::analyse_motion_loads(
+      model, traj, frames, lo,
+      [&](std::size_t i, const mbk::kinetics::dynamics_workspace<double>& ws, const mbk::kinetics::estimated_ground_reaction* g) {
+        if (g && grf_estimate.rows() > 0) record_estimate(grf_estimate, i, frames[i], g->estimate(ws.kinematics));
+      });
+  if (result.ground)
+    std::cerr << "estimated ground reaction: floor at " << result.ground->floor_height() << " m, floor velocity "
+              << result.ground->floor_velocity().transpose() << " m/s\n";
   mbk::io::storage_header h;
   h.name = "Inverse Dynamics";
-  mbk::io::write_storage(r.out, out, h);
-  std::cerr << "wrote " << r.out << " (" << out.rows() << " frames, " << out.columns() << " generalised forces)\n";
+  mbk::io::write_storage(r.out, result.forces, h);
+  std::cerr << "wrote " << r.out << " (" << result.forces.rows() << " frames, " << result.forces.columns()
+            << " generalised forces)\n";
   if (grf_estimate.rows() > 0) {
     mbk::io::storage_header gh;
     gh.name = "Estimated ground reaction";
     mbk::io::write_storage(r.grf_out, grf_estimate, gh);
     std::cerr << "wrote " << r.grf_out << " (estimated ground reaction per foot)\n";
   }
-  if (!r.report.empty()) {
-    const int zone = mbk::workload::niosh_compression_zone(peak);
-    nlohmann::json rep{{"model", r.model},
-                       {"ground_reaction", r.estimated() ? "estimated" : (measured ? "measured" : "none")},
-                       {"motion", r.mot},
-                       {"lumbar_joint", r.lumbar_joint},
-                       {"extensor_moment_arm_m", mbk::workload::lumbar_model{}.extensor_moment_arm},
-                       {"niosh_action_limit_N", mbk::workload::niosh_action_limit},
-                       {"niosh_maximum_permissible_limit_N", mbk::workload::niosh_maximum_permissible_limit},
-                       {"peak_compression_N", peak},
-                       {"peak_time_s", peak_time},
-                       {"niosh_zone", zone},
-                       {"niosh_assessment", std::string(mbk::workload::niosh_zone_text(zone))},
-                       {"frames", series}};
+  if (result.lumbar) {
+    const auto rep = mbk::io::lumbar_report_json(
+        *result.lumbar, {r.model, r.estimated() ? "estimated" : (measured ? "measured" : "none"), r.mot, r.lumbar_joint});
     mbk::io::write_file_atomically(r.report, rep.dump(2) + "\n");
-    std::cerr << "wrote " << r.report << " (peak L5/S1 compression " << peak << " N at " << peak_time << " s)\n";
+    const auto peak = result.lumbar->peak();
+    std::cerr << "wrote " << r.report << " (peak L5/S1 compression " << peak.load.compression << " N at " << peak.time << " s)\n";
   }
   return 0;
 }

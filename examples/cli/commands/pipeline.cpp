@@ -5,7 +5,8 @@
 // augmentation (when configured) -> IK on the built-in model -> anthropometry -> kinetics ->
 // report (+ accuracy.json when PROJECT_DIR/ground_truth exists). Outputs use Pose2Sim's folder
 // names: pose-3d/<trial>.trc, pose-3d/<trial>_filt.trc, kinematics/<trial>.mot, plus
-// anthropometry.json, triangulation.json, report.html and pipeline.log (timings per stage).
+// anthropometry.json, loads.sto + lumbar_load.json (kinetics), triangulation.json, report.html and
+// pipeline.log (timings per stage).
 // Without PROJECT_DIR the default capture (a squat-lift, seed 1) is synthesised into a temporary
 // folder first.
 
@@ -34,7 +35,9 @@
 #include "mbk/kinematics/motion.hpp"
 #include "mbk/triangulation/skeleton_triangulation.hpp"
 #include "mbk/triangulation/statistics.hpp"
+#include "mbk/io/lumbar_report.hpp"
 #include "pipeline/config.hpp"
+#include "pipeline/kinetics.hpp"
 #include "pipeline/report.hpp"
 #include "pipeline/outliers.hpp"
 #include "pipeline/scaling.hpp"
@@ -257,11 +260,30 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     return "height " + mbk::pipeline::fixed(height, 3) + " m, weight " + mbk::pipeline::fixed(mass, 1) + " kg (" +
            j["weight_source"].get<std::string>() + ")";
   });
-  log.run("kinetics", [&] { return std::string("skipped (the kinetics component is not in this build yet)"); });
+  std::optional<mbk::pipeline::kinetics_result> loads;
+  log.run("kinetics", [&] {
+    if (!cfg.kinetics) return std::string("skipped (kinetics.enabled = false)");
+    loads = mbk::pipeline::run_kinetics(*model, {height, cfg.sex}, mass, motion, cfg);
+    mbk::io::storage_header h;
+    h.name = "Inverse Dynamics";
+    h.notes = {"mbk pipeline: generalised forces of the IK motion (N m, N), built-in model with de Leva segments, "
+               "estimated ground reaction"};
+    mbk::io::write_storage(project / "loads.sto", loads->forces, h);
+    const auto rep = mbk::io::lumbar_report_json(*loads->lumbar, {"builtin (scaled)", "estimated",
+                                                                  (project / "kinematics" / (trial + ".mot")).string(), "torso"});
+    mbk::io::write_file_atomically(project / "lumbar_load.json", rep.dump(2) + "\n");
+    const auto peak = loads->lumbar->peak();
+    return std::to_string(loads->forces.rows()) + " frames, estimated ground reaction (floor at " +
+           mbk::pipeline::fixed(loads->floor_height, 3) + " m), peak L5/S1 compression " +
+           mbk::pipeline::fixed(peak.load.compression, 0) + " N at " + mbk::pipeline::fixed(peak.time, 2) + " s" +
+           (loads->interpolated_frames ? ", " + std::to_string(loads->interpolated_frames) + " unsolved IK frames interpolated"
+                                       : std::string());
+  });
 
   // Accuracy against ground truth.
   json accuracy;
-  std::optional<mbk::Storage> truth_motion;
+  std::optional<mbk::Storage> truth_motion, truth_moments;
+  std::optional<std::vector<double>> truth_compression_kN, truth_compression_times;
   const fs::path gt = project / "ground_truth";
   if (fs::is_directory(gt)) {
     log.run("accuracy", [&] {
@@ -305,6 +327,29 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
       accuracy["excluded_cameras_percent"] = stats.excluded_cameras_percent;
       accuracy["views_below_likelihood_percent"] = low_likelihood_percent;
       accuracy["missing_points_percent"] = stats.missing_percent;
+      if (loads && fs::exists(gt / "joint_moments.sto")) {
+        truth_moments = mbk::io::read_storage(gt / "joint_moments.sto");
+        json percent;
+        accuracy["joint_moment_rmse_Nm"] = mbk::pipeline::moment_errors(loads->forces, *truth_moments, percent);
+        accuracy["joint_moment_rmse_percent_of_range"] = percent;
+        const json subject = fs::exists(gt / "subject.json") ? json::parse(mbk::io::read_file(gt / "subject.json")) : json();
+        if (subject.contains("box_mass_kg") && subject["box_mass_kg"].get<double>() > 0 && !(cfg.hand_load_kg > 0))
+          accuracy["joint_moment_note"] =
+              "the ground truth holds a " + mbk::pipeline::fixed(subject["box_mass_kg"].get<double>(), 1) +
+              " kg box in the hands while lifting; the pipeline does not know when a box is held and models none, so the "
+              "lumbar and arm moment errors while lifting include the unmodelled box";
+      }
+      if (loads && fs::exists(gt / "lumbar_load.json")) {
+        const json tl = json::parse(mbk::io::read_file(gt / "lumbar_load.json"));
+        truth_compression_kN.emplace();
+        truth_compression_times.emplace();
+        for (const auto& f : tl["frames"]) {
+          truth_compression_times->push_back(f["time"].get<double>());
+          truth_compression_kN->push_back(f["compression"].is_number() ? f["compression"].get<double>() / 1000 : NAN);
+        }
+        const double est = loads->lumbar->peak().load.compression, truth = tl["peak_compression_N"].get<double>();
+        accuracy["peak_l5s1_compression_N"] = {{"estimate", est}, {"truth", truth}, {"error_percent", 100 * (est - truth) / truth}};
+      }
       mbk::io::write_file_atomically(project / "accuracy.json", accuracy.dump(2) + "\n");
       return "marker RMSE " + mbk::pipeline::fixed(1000 * accuracy["marker_rmse_m"].get<double>(), 1) + " mm, height error " +
              mbk::pipeline::fixed(accuracy["height_error_percent"].get<double>(), 2) + " %";
@@ -365,6 +410,12 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     for (const auto& l : anthro.lengths) rows.push_back({l.name + " (m)", P::fixed(l.m, 3)});
     sections.emplace_back("Anthropometry", P::html_table(rows));
   }
+  if (loads)
+    sections.emplace_back("Loads", P::loads_section(*loads, truth_moments ? &*truth_moments : nullptr,
+                                                    truth_compression_kN ? &*truth_compression_kN : nullptr,
+                                                    truth_compression_times ? &*truth_compression_times : nullptr));
+  else
+    sections.emplace_back("Loads", "<p class=\"note\">The kinetics stage was skipped (kinetics.enabled = false).</p>");
   if (!accuracy.is_null()) {
     std::vector<std::vector<std::string>> rows{{"joint angle", "RMSE (deg)", "mean error (deg)"}};
     for (const auto& [k, v] : accuracy["joint_angle_rmse_deg"].items())
@@ -375,6 +426,22 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
             P::fixed(accuracy["height_error_percent"].get<double>(), 2) + " %, weight error " +
             P::fixed(accuracy["weight_error_percent"].get<double>(), 2) + " %, marker RMSE " +
             P::fixed(1000 * accuracy["marker_rmse_m"].get<double>(), 1) + " mm.</p>";
+    if (accuracy.contains("joint_moment_rmse_Nm")) {
+      std::vector<std::vector<std::string>> mrows{{"joint moment", "RMSE (N m)", "RMSE (% of the true range)"}};
+      for (const auto& [k, v] : accuracy["joint_moment_rmse_Nm"].items())
+        mrows.push_back({k, P::fixed(v.get<double>(), 1), P::fixed(accuracy["joint_moment_rmse_percent_of_range"][k].is_number()
+                                                                       ? accuracy["joint_moment_rmse_percent_of_range"][k].get<double>()
+                                                                       : NAN,
+                                                                   1)});
+      body += "<h3>Joint moments against the ground truth (ground_truth/joint_moments.sto)</h3>" + P::html_table(mrows);
+      if (accuracy.contains("peak_l5s1_compression_N")) {
+        const auto& pk = accuracy["peak_l5s1_compression_N"];
+        body += "<p>Peak L5/S1 compression " + P::fixed(pk["estimate"].get<double>(), 0) + " N, truth " +
+                P::fixed(pk["truth"].get<double>(), 0) + " N (" + P::fixed(pk["error_percent"].get<double>(), 1) + " %).</p>";
+      }
+      if (accuracy.contains("joint_moment_note"))
+        body += "<p class=\"note\">Note: " + P::html_escape(accuracy["joint_moment_note"].get<std::string>()) + ".</p>";
+    }
     sections.emplace_back("Accuracy against the ground truth (the method's Table 4 form)", body);
   }
   {

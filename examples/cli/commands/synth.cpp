@@ -67,6 +67,7 @@ int synth_command(mbk::cli::arguments args) {
   p.option("duration", "S", "length in seconds (default 12)", &o.duration);
   p.option("subject", "SPEC", "stature=1.75,mass=78,sex=m (any subset)", &subject);
   p.flag("no-masks", "do not render the silhouette masks", &no_masks);
+  p.option("box-mass", "KG", "mass of the handled box (bend, lift; default 10), in the ground-truth loads", &o.box_mass);
   if (!p.parse(args)) return 0;
   if (out.empty()) throw mbk::cli::usage_error("missing --out DIR");
   if (seed < 0) throw mbk::cli::usage_error("--seed: expected a number >= 0");
@@ -78,6 +79,7 @@ int synth_command(mbk::cli::arguments args) {
   if (!(o.fps >= 1 && o.fps <= 240)) throw mbk::cli::usage_error("--fps: expected 1..240");
   if (!(o.duration > 0 && o.duration <= 600)) throw mbk::cli::usage_error("--duration: expected 0..600 seconds");
   if (o.duration * o.fps < 2) throw mbk::cli::usage_error("--duration x --fps: expected at least 2 frames");
+  if (!(o.box_mass >= 0 && o.box_mass <= 100)) throw mbk::cli::usage_error("--box-mass: expected 0..100 kg");
   if (!subject.empty()) o.subject = parse_subject(subject);
   o.activity = mbk::synth::parse_task(task);
   o.seed = static_cast<std::uint64_t>(seed);

@@ -46,6 +46,12 @@ struct config {
   /// objective's units (m^2 per rad^2 with the normalised marker term).
   double pelvis_tilt_prior = 1e-4;
   double lumbar_prior = 0;  ///< Pose2Sim's BODY_25B setup puts 0.1 on L5_S1_Flex_Ext
+  // [kinetics]
+  bool kinetics = true;                           ///< inverse dynamics with an estimated ground reaction
+  std::string kinetics_filter = "butterworth-spline";  ///< opensim | butterworth-spline | butterworth-central
+  double kinetics_cutoff_hz = 6;                  ///< low-pass of the IK coordinates before differentiating (<= 0: none)
+  double extensor_moment_arm_m = 0.05;            ///< L5/S1 single-equivalent-muscle moment arm
+  double hand_load_kg = 0;                        ///< a mass carried in both hands throughout
 
   /// The documented default configuration (what --print-config writes).
   [[nodiscard]] static std::string documented_defaults();
@@ -155,8 +161,18 @@ inline void only_keys(const std::string& file, const toml::table& t, const std::
       read_number(file, *t, section, "ik_accuracy", c.ik_accuracy, 1e-12, 1);
       read_number(file, *t, section, "pelvis_tilt_prior", c.pelvis_tilt_prior, 0, 1e3);
       read_number(file, *t, section, "lumbar_prior", c.lumbar_prior, 0, 1e3);
+    } else if (section == "kinetics") {
+      only_keys(file, *t, section, {"enabled", "filter", "cutoff_hz", "extensor_moment_arm_m", "hand_load_kg"});
+      read_bool(file, *t, section, "enabled", c.kinetics);
+      read_string(file, *t, section, "filter", c.kinetics_filter);
+      if (c.kinetics_filter != "opensim" && c.kinetics_filter != "butterworth-spline" && c.kinetics_filter != "butterworth-central")
+        fail(file, *t->get("filter"), "kinetics.filter", "expected \"opensim\", \"butterworth-spline\" or \"butterworth-central\"");
+      read_number(file, *t, section, "cutoff_hz", c.kinetics_cutoff_hz, -1, 500);
+      read_number(file, *t, section, "extensor_moment_arm_m", c.extensor_moment_arm_m, 0.01, 0.2);
+      read_number(file, *t, section, "hand_load_kg", c.hand_load_kg, 0, 100);
     } else {
-      fail(file, n, section, "unknown section (expected project, triangulation, filtering, augmentation, subject, scaling, kinematics)");
+      fail(file, n, section,
+           "unknown section (expected project, triangulation, filtering, augmentation, subject, scaling, kinematics, kinetics)");
     }
   }
   return c;
@@ -208,6 +224,20 @@ ik_accuracy = 1e-5            # IK convergence (OpenSim's accuracy)
 # 0.1 on the lumbar flexion, which holds the lumbar near 0 and biases real trunk flexion.
 pelvis_tilt_prior = 1e-4
 lumbar_prior = 0
+
+[kinetics]
+enabled = true                # inverse dynamics of the IK motion (writes loads.sto, lumbar_load.json)
+# The built-in model as the scaling stage scaled it, with de Leva (1996) segment masses, centres
+# of mass and radii of gyration for the anthropometry stage's body mass; no force plates: the
+# ground reaction is estimated from the whole-body momentum and shared between the feet by
+# contact and the centre of pressure (kinetics/estimated_ground_reaction.hpp).
+filter = "butterworth-spline" # coordinate differentiation: "butterworth-spline" (zero-lag
+                              # Butterworth, then a cubic spline), "butterworth-central"
+                              # (central differences) or "opensim" (InverseDynamicsTool's)
+cutoff_hz = 6                 # low-pass of the coordinates before differentiating (<= 0: none)
+extensor_moment_arm_m = 0.05  # L5/S1 erector-spinae moment arm (Chaffin et al.)
+hand_load_kg = 0              # a mass held in both hands for the whole trial (the pipeline
+                              # cannot see when a box is held)
 )";
 }
 

@@ -10,6 +10,10 @@
 //   ground_truth/anthropometry.json         height, mass and the measurements of the subject's
 //                                           body: the procedural body of its stature and sex
 //                                           whose girth gives its mass (density 985 kg/m^3)
+//   ground_truth/joint_moments.sto          generalised forces of the exact motion (OpenSim's
+//                                           inverse-dynamics columns; synth/true_loads.hpp says
+//                                           how, and which columns are exact; so does its header)
+//   ground_truth/lumbar_load.json           the true L5/S1 load series (io/lumbar_report.hpp)
 // 3D files are in OpenSim's frame (y up; see core/frames.hpp), metres, at the capture's rate.
 // Every file is written atomically; frame numbers start at 0 (OpenPose's numbering).
 
@@ -22,12 +26,15 @@
 #include "mbk/anthropometry/procedural_measure.hpp"
 #include "mbk/io/atomic_file.hpp"
 #include "mbk/io/calibration_toml.hpp"
+#include "mbk/io/lumbar_report.hpp"
 #include "mbk/io/openpose_writer.hpp"
 #include "mbk/io/png.hpp"
 #include "mbk/io/storage_file.hpp"
+#include "mbk/io/text.hpp"
 #include "mbk/io/trc.hpp"
 #include "mbk/kinematics/motion.hpp"
 #include "mbk/synth/capture.hpp"
+#include "mbk/synth/true_loads.hpp"
 
 namespace mbk::io {
 
@@ -44,6 +51,7 @@ namespace mbk::io {
                     {"outliers", d.outliers},         {"swaps", d.swaps},
                     {"missed_frames", d.missed_frames}, {"outlier_radius_px", d.outlier_radius_px}};
   j["masks"] = o.render_masks;
+  j["box_mass_kg"] = synth::task_box(o.activity).used ? o.box_mass : 0.0;
   return j;
 }
 
@@ -83,6 +91,33 @@ namespace mbk::io {
   return j;
 }
 
+/// ground_truth/joint_moments.sto and lumbar_load.json of a capture made with `o`.
+inline void write_true_loads(const std::filesystem::path& dir, const synth::capture_options& o) {
+  synth::true_loads_options lo;
+  lo.box_mass = o.box_mass;
+  const auto t = synth::compute_true_loads(o.activity, o.subject, o.fps, o.duration, lo);
+  std::string box_kg;
+  append_double(box_kg, o.box_mass);
+  storage_header h;
+  h.name = "Inverse Dynamics";
+  h.notes = {
+      "mbk synth ground truth: inverse dynamics of the exact synthetic motion on the true subject's built-in model",
+      "with de Leva (1996) segment parameters; derivatives by central differences of the motion re-animated at " +
+          std::to_string(static_cast<int>(std::lround(t.fine_rate_hz))) + " Hz: joint angles exact, pelvis translations",
+      "low-passed at 20 Hz first (the feet-on-floor placement has kinks where the lowest foot point changes).",
+      "Ground reaction: estimated from the whole-body momentum, shared between the feet by contact and the centre of",
+      "pressure (the pipeline's rule). Box: " +
+          (t.box_held.empty() ? std::string("none.")
+                              : box_kg + " kg in the hands while they hold it (" +
+                                    std::to_string(t.box_held.size()) + " intervals)."),
+      "Exact columns (independent of the ground-reaction split in the pelvis-rooted tree): lumbar_*, neck_*, arm_*,",
+      "elbow_flex_*, pro_sup_*, wrist_*. Depending on the split rule: hip_*, knee_angle_*, ankle_angle_*, subtalar_*,",
+      "pelvis_* (the box's weight, not in the estimate, stays in the pelvis residual forces)."};
+  write_storage(dir / "joint_moments.sto", t.moments, h);
+  const auto rep = lumbar_report_json(*t.lumbar, {"builtin (true subject)", "estimated", "ground_truth/joint_angles.mot", "torso"});
+  write_file_atomically(dir / "lumbar_load.json", rep.dump(2) + "\n");
+}
+
 /// Simulates the capture of `o` and writes it under `dir` (created). Returns the capture.
 inline synth::capture write_synthetic_trial(const std::filesystem::path& dir, const synth::capture_options& o) {
   namespace fs = std::filesystem;
@@ -117,6 +152,7 @@ inline synth::capture write_synthetic_trial(const std::filesystem::path& dir, co
   subject["frames"] = cap.motion.q.rows();
   write_file_atomically(dir / "ground_truth" / "subject.json", subject.dump(2) + "\n");
   write_file_atomically(dir / "ground_truth" / "anthropometry.json", subject_anthropometry(o.subject).dump(2) + "\n");
+  write_true_loads(dir / "ground_truth", o);
   return cap;
 }
 

@@ -25,7 +25,11 @@
 
 #include <array>
 #include <cmath>
+#include <optional>
+#include <span>
 #include <string>
+#include <string_view>
+#include <utility>
 
 #include "mbk/body/procedural_proportions.hpp"
 #include "mbk/core/eigen_types.hpp"
@@ -66,12 +70,51 @@ inline mass_properties combine(const mass_properties& a, const mass_properties& 
 
 }  // namespace detail::builtin_inertia
 
-/// The built-in model for `options` with de Leva mass properties for a subject of `body_mass` kg.
-[[nodiscard]] inline kinematics::model builtin_model_with_inertia(const kinematics::builtin_model_options& options,
-                                                                  double body_mass) {
+/// A segment measured on a body model (anthropometry/measure.hpp, `mbk anthropometry`), to
+/// replace de Leva's values on the built-in model's body it maps to (builtin_body_of_segment).
+struct measured_segment {
+  std::string name;                 ///< anthropometry segment name (anthropometry/definitions.hpp)
+  double mass = 0.0;                ///< kg
+  std::optional<Vector3d> center;   ///< centre of mass, ground frame of the model's default pose (m)
+  std::optional<Matrix3d> inertia;  ///< about the centre of mass, ground axes (kg m^2)
+};
+
+/// The built-in model's body that an anthropometry segment is (anthropometry/definitions.hpp's
+/// standard segments): head -> head, torso -> torso, pelvis -> pelvis, and per side (_r, _l)
+/// upper_arm -> humerus, forearm -> ulna, hand -> hand, thigh -> femur, shank -> tibia, foot ->
+/// calcn (talus and radius carry no mass). Empty for other names.
+[[nodiscard]] inline std::optional<std::string> builtin_body_of_segment(std::string_view segment) {
+  static constexpr std::array<std::pair<std::string_view, std::string_view>, 9> map{{{"head", "head"},
+                                                                                    {"torso", "torso"},
+                                                                                    {"pelvis", "pelvis"},
+                                                                                    {"upper_arm", "humerus"},
+                                                                                    {"forearm", "ulna"},
+                                                                                    {"hand", "hand"},
+                                                                                    {"thigh", "femur"},
+                                                                                    {"shank", "tibia"},
+                                                                                    {"foot", "calcn"}}};
+  std::string_view stem = segment, side;
+  if (segment.ends_with("_r") || segment.ends_with("_l")) {
+    stem = segment.substr(0, segment.size() - 2);
+    side = segment.substr(segment.size() - 2);
+  }
+  for (const auto& [from, to] : map)
+    if (from == stem && (side.empty() == (from == "head" || from == "torso" || from == "pelvis")))
+      return std::string(to) + std::string(side);
+  return std::nullopt;
+}
+
+/// `base` (the built-in model for `options`, possibly scaled segment by segment with
+/// kinematics::scale_model) with de Leva mass properties for a subject of `body_mass` kg, on its
+/// own segment lengths. Each of `measured` replaces the values of its body (builtin_body_of_segment;
+/// unknown names are rejected): its mass; its centre of mass and inertia when given, else de Leva's
+/// centre-of-mass fraction and radii of gyration (the inertia scaled by the mass ratio). Bodies
+/// without a measured segment keep de Leva's fraction of `body_mass`.
+[[nodiscard]] inline kinematics::model with_builtin_inertia(const kinematics::model& base,
+                                                            const kinematics::builtin_model_options& options, double body_mass,
+                                                            std::span<const measured_segment> measured = {}) {
   namespace bi = detail::builtin_inertia;
   MBK_EXPECTS(std::isfinite(body_mass) && body_mass > 0.0, "body mass", body_mass, "expected a positive mass (kg)");
-  const kinematics::model base = kinematics::builtin_full_body_model(options);
   kinematics::kinematics_workspace<double> kin(base);
   kinematics::forward_kinematics(base, kin, base.default_coordinates());
   const auto body = [&](const std::string& name) {
@@ -93,12 +136,24 @@ inline mass_properties combine(const mass_properties& a, const mass_properties& 
     const Vector3d o = origin(on);
     return scale_segment(bi::de_leva_row(segment, options.sex), body_mass, {proximal - o, distal - o, anterior});
   };
-  const auto assign = [&](const std::string& name, const mass_properties& p) {
+  const auto assign = [&](const std::string& name, mass_properties p) {
+    for (const auto& s : measured) {
+      const auto target = builtin_body_of_segment(s.name);
+      if (!target || *target != name) continue;
+      MBK_EXPECTS(std::isfinite(s.mass) && s.mass > 0.0, "segment " + s.name + " mass", s.mass, "expected a positive mass (kg)");
+      p.inertia *= s.mass / p.mass;  // de Leva's radii of gyration at the measured mass
+      p.mass = s.mass;
+      if (s.center) p.center = *s.center - origin(name);
+      if (s.inertia) p.inertia = *s.inertia;
+    }
     auto& b = d.bodies[static_cast<std::size_t>(body(name))];
     b.mass = p.mass;
     b.mass_center = p.center;
     b.inertia = p.inertia;
   };
+  for (const auto& s : measured)
+    if (!builtin_body_of_segment(s.name))
+      throw_invalid_argument("measured segment", s.name, "expected an anthropometry segment (head, torso, pelvis, thigh_r, ...)");
 
   const Vector3d cerv = origin("head"), midh = origin("pelvis");
   // de Leva Table 1 trunk sub-segment lengths (mm), the sexes weighted as the fractions.
@@ -117,13 +172,24 @@ inline mass_properties combine(const mass_properties& a, const mass_properties& 
     assign("calcn" + side, scaled("foot", "calcn" + side, marker(L + "Heel"), marker(L + "BigToe"), Vector3d::UnitY()));
     assign("humerus" + side, scaled("upper_arm", "humerus" + side, marker(L + "Shoulder"), marker(L + "Elbow")));
     assign("ulna" + side, scaled("forearm", "ulna" + side, marker(L + "Elbow"), marker(L + "Wrist")));
+    // The fingertip from the proportion tables, relative to the (possibly scaled) wrist.
     const auto tip = prop::landmark_position(prop::index(side == "_r" ? prop::landmark::fingertip_r : prop::landmark::fingertip_l),
                                              options.sex);
+    const auto wrist_joint = prop::joint_position(prop::index(side == "_r" ? prop::joint::wrist_r : prop::joint::wrist_l), options.sex);
     const Vector3d wrist = marker(L + "Wrist");
-    const Vector3d met3 = wrist + 0.46 * (kinematics::detail::builtin::to_opensim(tip, options.height) - wrist);
-    assign("hand" + side, scaled("hand", "hand" + side, wrist, met3));
+    const Vector3d hand_axis = kinematics::detail::builtin::to_opensim(tip, options.height) -
+                               kinematics::detail::builtin::to_opensim(wrist_joint, options.height);
+    assign("hand" + side, scaled("hand", "hand" + side, wrist, wrist + 0.46 * hand_axis));
   }
   return kinematics::model(std::move(d));
+}
+
+/// The built-in model for `options` with de Leva mass properties for a subject of `body_mass` kg
+/// (and the `measured` segments; see with_builtin_inertia).
+[[nodiscard]] inline kinematics::model builtin_model_with_inertia(const kinematics::builtin_model_options& options,
+                                                                  double body_mass,
+                                                                  std::span<const measured_segment> measured = {}) {
+  return with_builtin_inertia(kinematics::builtin_full_body_model(options), options, body_mass, measured);
 }
 
 }  // namespace mbk::kinetics

@@ -39,6 +39,7 @@ struct capture_options {
   detection_options detection;
   camera_rig_options rig;
   bool render_masks = true;
+  double box_mass = 10.0;  ///< kg: the handled box (tasks with a box), in the ground-truth loads
 };
 
 struct capture {
