@@ -141,7 +141,9 @@ TEST_CASE("A box held at the wrists of a standing body: the lumbar moment change
     times[static_cast<std::size_t>(i)] = 0.01 * double(i);
     q.row(i) = m.default_coordinates().transpose();
   }
-  q.col(*m.find_coordinate("lumbar_extension")).setConstant(-0.4);  // leaning forward, standing still
+  q.col(*m.find_coordinate("lumbar_extension")).setConstant(-0.4);  // leaning forward, standing still,
+  q.col(*m.find_coordinate("arm_flex_r")).setConstant(1.0);         // the arms reaching forward
+  q.col(*m.find_coordinate("arm_flex_l")).setConstant(1.0);
   const std::vector<double> ones(static_cast<std::size_t>(m.num_coordinates()), 1.0);
   const kinetics::coordinate_trajectories traj(times, q, ones, {kinetics::derivative_method::butterworth_central, 0, 4});
   workload::motion_load_options lo;
@@ -162,7 +164,7 @@ TEST_CASE("A box held at the wrists of a standing body: the lumbar moment change
   double lever = 0;
   for (const char* h : {"hand_r", "hand_l"}) lever += (Vector3d(kin.body_pose[static_cast<std::size_t>(*m.find_body(h))].p) - joint).x();
   const double expected = 0.5 * box * 9.80665 * lever;
-  REQUIRE(expected > 5.0);  // the wrists are in front of the lumbar joint when leaning forward
+  REQUIRE(expected > 5.0);  // the wrists are in front of the lumbar joint when reaching forward
   const auto c = *with.forces.column_index("lumbar_extension_moment");
   for (index_t i = 0; i < n; ++i) {
     const double t = times[static_cast<std::size_t>(i)];

@@ -84,12 +84,18 @@ struct true_loads {
   const double fine = std::min(1000.0, fps * o.oversampling);
   const int k = std::max(1, static_cast<int>(std::floor(fine / fps + 1e-9)));
   const Storage coarse = task_motion(activity, fps, duration);  // its times are the capture's
-  const subject_motion dense = animate_subject(subject, task_motion(activity, fps * k, duration), activity != task::walk);
+  // The tasks repeat one cycle, so the fine motion starts a cycle early and ends a cycle late (when
+  // a cycle is a whole number of fine samples): the translation filter's ends, and the one-sided
+  // differences there, fall outside the capture.
+  const double fine_rate = fps * k, cycle = task_period(activity) * fine_rate;
+  const index_t pad = std::abs(cycle - std::round(cycle)) < 1e-6 ? static_cast<index_t>(std::lround(cycle)) : 0;
+  const double lead = double(pad) / fine_rate;
+  subject_motion dense = animate_subject(subject, task_motion(activity, fine_rate, duration + 2 * lead), activity != task::walk);
+  for (double& t : dense.times) t -= lead;
   const auto model = kinetics::builtin_model_with_inertia({subject.stature, subject.sex}, subject.mass);
   MBK_EXPECTS(dense.q.cols() == model.num_coordinates(), "true motion coordinates", dense.q.cols(),
               "expected the built-in model's coordinates");
   MatXRowMajor<double> q = dense.q;
-  const double fine_rate = fps * k;
   if (o.translation_cutoff_hz > 0 && o.translation_cutoff_hz < 0.5 * fine_rate) {
     const auto sos = butter_sos<double>(4, o.translation_cutoff_hz, filter_band::lowpass, fine_rate);
     for (const char* c : {"pelvis_tx", "pelvis_ty", "pelvis_tz"}) {
@@ -103,9 +109,11 @@ struct true_loads {
   d.cutoff = 0;  // no filter on the angles: the exact curves
   const std::vector<double> ones(static_cast<std::size_t>(q.cols()), 1.0);
   const kinetics::coordinate_trajectories traj(dense.times, q, ones, d);
-  // The capture's frames, snapped to the fine grid (k f / (k fps) may differ from f / fps by an ulp).
+  // The capture's frames, snapped to the fine grid ((pad + k f) / (k fps) - lead may differ from
+  // f / fps by an ulp).
   std::vector<double> frames(coarse.times().size());
-  for (std::size_t f = 0; f < frames.size(); ++f) frames[f] = dense.times[std::min(dense.times.size() - 1, f * std::size_t(k))];
+  for (std::size_t f = 0; f < frames.size(); ++f)
+    frames[f] = dense.times[std::min(dense.times.size() - 1, static_cast<std::size_t>(pad) + f * std::size_t(k))];
 
   true_loads r;
   r.fine_rate_hz = fine_rate;
