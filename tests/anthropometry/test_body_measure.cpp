@@ -190,6 +190,89 @@ TEST_CASE("procedural measurements do not change under a rigid motion of the bod
   CHECK_THAT(fat.height_m, WithinRel(r0.height_m, 1e-4));
 }
 
+namespace {
+/// A random everyday pose of the procedural body (axis-angle per joint in its rest frame: x
+/// anterior, y left, z up): a random orientation; trunk, neck and head flexion -10..25 degrees
+/// per joint with some lateral bend and twist; hip flexion up to 70 degrees, abduction to 25
+/// (no leg crossing); knee flexion 0..90, ankle +-20, toes +-17; shoulder flexion -30..45
+/// degrees from the 40-degree abducted rest arm, elbow flexion 0..75; every other axis a few
+/// degrees. Poses the lift, squat, walk and bend tasks go through, without self-contact: with
+/// more shoulder and elbow flexion the hand can reach the face, whose surfaces then cross (a
+/// pose a mesh without collision handling cannot measure: 2 in 600 such poses at 70 / 100
+/// degrees found the forearm's section inside the neck's).
+body::body_parameters<double> random_everyday_pose(std::mt19937& rng, const body::procedural_shape& shape) {
+  namespace J = body::proportions;
+  body::body_parameters<double> p(procedural());
+  p.beta = body::procedural_beta(shape);
+  auto set = [&](J::joint j, double x, double y, double z) { p.theta.segment<3>(3 * J::index(j)) = Vector3d(x, y, z); };
+  auto u = [&](double lo, double hi) { return test::uniform(rng, lo, hi); };
+  p.theta.head<3>() = u(0, 3.1) * test::random_vector(rng, -1, 1).normalized();
+  for (J::joint j : {J::joint::lumbar, J::joint::thorax}) set(j, u(-0.1, 0.1), u(-0.15, 0.3), u(-0.15, 0.15));
+  set(J::joint::neck, u(-0.15, 0.15), u(-0.2, 0.45), u(-0.3, 0.3));
+  set(J::joint::head, u(-0.1, 0.1), u(-0.2, 0.2), u(-0.3, 0.3));
+  for (double side : {-1.0, 1.0}) {  // right, left
+    const bool right = side < 0;
+    set(right ? J::joint::hip_r : J::joint::hip_l, side * u(-0.05, 0.45), u(-1.2, 0.2), u(-0.25, 0.25));
+    set(right ? J::joint::knee_r : J::joint::knee_l, u(-0.05, 0.05), u(0, 1.6), u(-0.05, 0.05));
+    set(right ? J::joint::ankle_r : J::joint::ankle_l, u(-0.15, 0.15), u(-0.35, 0.35), u(-0.1, 0.1));
+    set(right ? J::joint::mtp_r : J::joint::mtp_l, 0, u(-0.3, 0.3), 0);
+    set(right ? J::joint::shoulder_r : J::joint::shoulder_l, u(-0.25, 0.25), u(-0.8, 0.5), u(-0.4, 0.4));
+    set(right ? J::joint::elbow_r : J::joint::elbow_l, u(-0.1, 0.1), u(-1.3, 0), u(-0.1, 0.1));
+    set(right ? J::joint::wrist_r : J::joint::wrist_l, u(-0.3, 0.3), u(-0.3, 0.3), u(-0.3, 0.3));
+  }
+  p.translation = test::random_vector(rng, -2, 2);
+  return p;
+}
+}  // namespace
+
+TEST_CASE("posed procedural bodies: every boundary cuts, every segment has a finite mass, the parts sum to the volume",
+          "[anthropometry][procedural][posed]") {
+  // The boundary planes turn with their joints and a section that leaves the rest-pose face
+  // subset is cut on the whole mesh (measure.hpp): on a flexed neck, knee or ankle a plane square
+  // to one segment used to merge with the neighbour's surface and leave its subset, so the cut
+  // found no loop, head and torso (or shank and foot) stayed one part and their masses, and the
+  // torso and head weights, were missing.
+  const auto seed = GENERATE(take(12, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  const body::procedural_shape shape{test::uniform(rng, 1.5, 1.95), test::uniform(rng, -0.2, 0.4), test::uniform(rng, -1, 1)};
+  const auto params = random_everyday_pose(rng, shape);
+  CAPTURE(params.theta.transpose());
+  const auto& m = procedural();
+  body::body_workspace<double> ws(m);
+  posed_body b{RowsX3<double>(m.vertices(), 3), {}};
+  body::forward(m, params, ws, b.vertices);
+  b.joints = ws.posed_joints;
+  const auto r = measure_body(b, options(weight_model::body_fat, shape.sex));
+  CAPTURE(r.warnings);
+  CHECK(r.warnings.empty());
+  CHECK(r.unassigned_volume_m3 == 0);
+  CHECK_THAT(r.volume_m3, WithinRel(mesh::signed_volume(b.vertices.rowwise(), m.faces.rowwise()), 1e-12));
+  double segment_volume = 0, segment_mass = 0;
+  for (const auto& sv : r.segments) {
+    CAPTURE(sv.name, sv.volume_m3);
+    REQUIRE(sv.ok);
+    CHECK(std::isfinite(sv.mass_kg));
+    CHECK(sv.volume_m3 > 0);
+    segment_volume += sv.volume_m3;
+    segment_mass += sv.mass_kg;
+  }
+  CHECK_THAT(segment_volume, WithinRel(r.volume_m3, 1e-12));
+  CHECK_THAT(segment_mass, WithinRel(r.weight.weight_kg, 1e-12));
+  for (double w : {r.torso_kg, r.left_arm_kg, r.right_arm_kg}) CHECK(std::isfinite(w));
+  // Each segment near its rest-pose volume: the cuts bisect the joints, so a pose changes a
+  // segment's volume through the skin's deformation only (linear blend skinning loses volume at
+  // a flexed joint: over 1500 poses of this generator the ratios stayed in 0.80 (foot, at
+  // 20 degrees of dorsiflexion) .. 1.29 (upper arm)), not by a misplaced cut taking a neighbour.
+  posed_body rest = pose(shape);
+  const auto r0 = measure_body(rest, options(weight_model::body_fat, shape.sex));
+  REQUIRE(r0.warnings.empty());
+  for (std::size_t i = 0; i < r.segments.size(); ++i) {
+    CAPTURE(r.segments[i].name, r.segments[i].volume_m3, r0.segments[i].volume_m3);
+    CHECK_THAT(r.segments[i].volume_m3, WithinRel(r0.segments[i].volume_m3, 0.35));
+  }
+}
+
 TEST_CASE("the shared MakeHuman base mesh (rest pose): closed, 54.9 L, 166.6 cm", "[anthropometry][makehuman][shared]") {
   // Reference: ../shared/data/README.md (hm08 base mesh; body group = vertices 0..13379, in
   // decimetres, Y up). Within 0.5 % (issue 9).

@@ -33,7 +33,7 @@ struct limb {
     d.circumferences = {{"mid", on_segment("a", "b", 0.5), "a", "b", 0.2}, {"whole_mesh", on_segment("b", "c", 0.4), "a", "c", 0}};
     d.lengths = {{"height", highest_near("c", 0.2), lowest_near("a", 0.2)}, {"ab", at_joint("a"), at_joint("b")},
                  {"landmarks", at_landmark("top"), mean_of({at_landmark("bottom"), at_landmark("top")})}};
-    d.boundaries = {{"b", "b", "a", "b", "", 0, 0.1}};
+    d.boundaries = {{"b", "b", "a", "b", "", 0, 0.1, "", ""}};
     d.segments = {{"lower", on_segment("a", "b", 0.5)}, {"upper", on_segment("b", "c", 0.5)}};
     d.torso = {"lower"};
     d.left_arm = {"upper"};
@@ -125,7 +125,7 @@ TEST_CASE("measure reports what it cannot do", "[anthropometry][measure]") {
     const model_names names{{"a", "b", "c"}, {}};
     definitions d;
     d.lengths = {{"height", at_joint("a"), at_joint("c")}};
-    d.boundaries = {{"cut", "a", "a", "b", "", 0, 0}};
+    d.boundaries = {{"cut", "a", "a", "b", "", 0, 0, "", ""}};
     d.segments = {{"one", at_joint("b")}, {"two", at_joint("c")}};
     d.gas_segment = "";
     const plan p = make_plan(d, names, m.vertices, m.faces, joints);

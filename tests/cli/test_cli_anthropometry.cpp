@@ -170,3 +170,34 @@ TEST_CASE("anthropometry --rest-pose --body makehuman:DIR measures MakeHuman's d
   CHECK(j["segments"].size() == 15);
   fs::remove_all(dir);
 }
+
+TEST_CASE("anthropometry --trc on a synthetic walk: a posed frame gets every segment's mass", "[cli][anthropometry][posed]") {
+  // Regression: on frame 63 of this walk (mid-stance, knees and ankles flexed, head bent) the
+  // ankle and neck cuts found no loop, so the torso, pelvis, shanks and feet had no mass and the
+  // torso weight was missing (measure.hpp: boundary planes now turn with their joints and a
+  // section that leaves its rest-pose face subset is cut on the whole mesh).
+  const fs::path dir = mbk::test::temp_dir("anthropometry");
+  const auto trial = dir / "walk", json_path = dir / "a.json";
+  REQUIRE(run_cli({"synth", "--out", trial.string(), "--task", "walk", "--duration", "3", "--no-masks"}).status == 0);
+  const auto r = run_cli({"anthropometry", "--trc", (trial / "ground_truth" / "keypoints.trc").string(), "--body",
+                          "procedural", "--out", json_path.string()});
+  CAPTURE(r.err);
+  REQUIRE(r.status == 0);
+  const auto j = mbk::io::read_json(json_path);
+  CHECK(j["frame"] == 63);
+  CHECK(j["warnings"].empty());
+  for (const char* key : {"torso_weight_kg", "left_arm_weight_kg", "right_arm_weight_kg"}) {
+    CAPTURE(key);
+    REQUIRE(j[key].is_number());
+    CHECK(j[key].get<double>() > 0);
+  }
+  REQUIRE(j["segments"].size() == 15);
+  double mass = 0;
+  for (const auto& s : j["segments"]) {
+    CAPTURE(s["name"]);
+    REQUIRE(s["mass_kg"].is_number());
+    mass += s["mass_kg"].get<double>();
+  }
+  CHECK_THAT(mass, WithinRel(j["weight_kg"].get<double>(), 1e-12));
+  fs::remove_all(dir);
+}

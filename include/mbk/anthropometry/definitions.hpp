@@ -21,16 +21,26 @@
 //     near each shoulder joint, the acromion region); arm length = top of the right shoulder to
 //     the right wrist joint; torso length = neck joint (C7/T1) to pelvis (hip-centre midpoint).
 //   segment boundaries (plane through the joint, normal towards the distal side along
-//     segment axis + w x lateral axis): neck (neck -> head), shoulders (shoulder -> elbow plus
+//     segment axis + w x lateral axis, or along a segment axis that turns with the joint, see
+//     boundary_def::turn_from): neck (neck -> head, turning with the neck against the thorax),
+//     shoulders (shoulder -> elbow plus
 //     1 x the pelvis -> shoulder direction: the plane bisecting the angle between the arm and
 //     the trunk, from the top of the shoulder down into the armpit as Dempster's
 //     acromion-axilla boundary, and out through the gap between arm and trunk for any
-//     abduction; a plane more lateral than that cuts into the trunk below the armpit), elbows,
-//     wrists (elbow -> wrist), hips (hip -> knee plus 1.5 x pelvis -> hip: 56 degrees from the
-//     transverse plane, so that it passes below the crotch as Dempster's oblique thigh
-//     boundary does; at 45 degrees it grazes the crotch of a body whose legs start 0.05 H below
-//     the hip joints), knees and ankles (knee -> ankle), lumbar (pelvis -> neck, through L5/S1,
-//     separating pelvis and torso).
+//     abduction; a plane more lateral than that cuts into the trunk below the armpit), elbows
+//     (elbow -> wrist, turning against the upper arm), wrists (elbow -> wrist), hips (hip -> knee
+//     plus 1.5 x pelvis -> hip: 56 degrees from the transverse plane, so that it passes below the
+//     crotch as Dempster's oblique thigh boundary does; at 45 degrees it grazes the crotch of a
+//     body whose legs start 0.05 H below the hip joints), knees (knee -> ankle, turning against
+//     the thigh), ankles (knee -> ankle, turning with the foot, ankle -> toe), lumbar (pelvis ->
+//     neck, through L5/S1, separating pelvis and torso, turning against the pelvis, pelvis ->
+//     lumbar).
+//     Why the planes turn: a plane fixed to one segment of a flexed joint runs into the other
+//     segment (a plane square to the shank through a flexed knee cuts along the thigh; square to
+//     the neck through C7 it dips into the shoulders when the head bends), so the section
+//     around the joint merges with the neighbour's surface and no cut separates the two. Turned
+//     by half of the joint's flexion, the plane bisects the joint as in the rest pose, where
+//     linear blend skinning leaves the skin of both segments on their own side.
 //   segments: head, torso, pelvis, and per side upper_arm, forearm, hand, thigh, shank, foot,
 //     each found as the closed part that contains a point of it (the rest vertex nearest a point
 //     along its axis). Torso weight = torso + pelvis (the trunk without head and limbs); arm
@@ -63,6 +73,13 @@ struct boundary_def {
   std::string lateral_from;         ///< lateral axis lateral_from -> joint (empty: none)
   double lateral_weight = 0;
   double region_radius_m = 0.3;     ///< faces within this distance of the rest joint are cut
+  /// The axis of the segment across the joint (from -> to along the chain, e.g. thigh hip -> knee
+  /// for the knee's shank axis knee -> ankle), or empty. When given (no lateral axis then), the
+  /// normal turns with the joint: with alpha the angle between the two axes and alpha_0 its value
+  /// in the model's rest pose, the normal is the segment axis rotated towards the other axis, in
+  /// their plane, by (alpha - alpha_0) / 2 (the rest plane when the joint is at rest; the
+  /// bisector of a hinge straight at rest; rigid motions do not change it).
+  std::string turn_from, turn_to;
 };
 
 struct segment_def {
@@ -84,9 +101,9 @@ struct definitions {
 
 /// Names of a body model's semantic joints.
 struct skeleton_names {
-  std::string pelvis, lumbar, neck, head;
+  std::string pelvis, lumbar, thorax, neck, head;  ///< thorax: the neck's parent joint (upper trunk)
   struct side {
-    std::string hip, knee, ankle, shoulder, elbow, wrist;
+    std::string hip, knee, ankle, toe, shoulder, elbow, wrist;  ///< toe: the foot's distal joint (MTP)
   } right, left;
 };
 
@@ -119,19 +136,20 @@ struct skeleton_names {
       {"left_arm_length", shoulder_l, at_joint(j.left.wrist)},
       {"torso_length", at_joint(j.neck), at_joint(j.pelvis)},
   };
-  d.boundaries = {{"neck", j.neck, j.neck, j.head, "", 0, 0.25}, {"lumbar", j.lumbar, j.pelvis, j.neck, "", 0, 0.35}};
+  d.boundaries = {{"neck", j.neck, j.neck, j.head, "", 0, 0.25, j.thorax, j.neck},
+                  {"lumbar", j.lumbar, j.pelvis, j.neck, "", 0, 0.35, j.pelvis, j.lumbar}};
   for (const auto* s : {&j.right, &j.left}) {
     const std::string suffix = s == &j.right ? "_r" : "_l";
-    d.boundaries.push_back({"shoulder" + suffix, s->shoulder, s->shoulder, s->elbow, j.pelvis, 1.0, 0.25});
-    d.boundaries.push_back({"elbow" + suffix, s->elbow, s->elbow, s->wrist, "", 0, 0.15});
-    d.boundaries.push_back({"wrist" + suffix, s->wrist, s->elbow, s->wrist, "", 0, 0.12});
-    d.boundaries.push_back({"hip" + suffix, s->hip, s->hip, s->knee, j.pelvis, 1.5, 0.3});
-    d.boundaries.push_back({"knee" + suffix, s->knee, s->knee, s->ankle, "", 0, 0.2});
-    d.boundaries.push_back({"ankle" + suffix, s->ankle, s->knee, s->ankle, "", 0, 0.15});
+    d.boundaries.push_back({"shoulder" + suffix, s->shoulder, s->shoulder, s->elbow, j.pelvis, 1.0, 0.25, "", ""});
+    d.boundaries.push_back({"elbow" + suffix, s->elbow, s->elbow, s->wrist, "", 0, 0.15, s->shoulder, s->elbow});
+    d.boundaries.push_back({"wrist" + suffix, s->wrist, s->elbow, s->wrist, "", 0, 0.12, "", ""});
+    d.boundaries.push_back({"hip" + suffix, s->hip, s->hip, s->knee, j.pelvis, 1.5, 0.3, "", ""});
+    d.boundaries.push_back({"knee" + suffix, s->knee, s->knee, s->ankle, "", 0, 0.2, s->hip, s->knee});
+    d.boundaries.push_back({"ankle" + suffix, s->ankle, s->knee, s->ankle, "", 0, 0.15, s->ankle, s->toe});
   }
   d.segments = {{"head", on_segment(j.neck, j.head, 1.3)},
                 {"torso", on_segment(j.lumbar, j.neck, 0.5)},
-                {"pelvis", on_segment(j.pelvis, j.lumbar, 0.5)}};
+                {"pelvis", at_joint(j.pelvis)}};
   for (const auto* s : {&j.right, &j.left}) {
     const std::string suffix = s == &j.right ? "_r" : "_l";
     d.segments.push_back({"upper_arm" + suffix, on_segment(s->shoulder, s->elbow, 0.5)});
@@ -150,9 +168,9 @@ struct skeleton_names {
 /// mbk's procedural body (body/procedural_proportions.hpp: x anterior, y left, z up).
 [[nodiscard]] inline definitions procedural_definitions() {
   return standard_definitions("procedural",
-                              {"pelvis", "lumbar", "neck", "head",
-                               {"hip_r", "knee_r", "ankle_r", "shoulder_r", "elbow_r", "wrist_r"},
-                               {"hip_l", "knee_l", "ankle_l", "shoulder_l", "elbow_l", "wrist_l"}},
+                              {"pelvis", "lumbar", "thorax", "neck", "head",
+                               {"hip_r", "knee_r", "ankle_r", "mtp_r", "shoulder_r", "elbow_r", "wrist_r"},
+                               {"hip_l", "knee_l", "ankle_l", "mtp_l", "shoulder_l", "elbow_l", "wrist_l"}},
                               Vector3d::UnitZ());
 }
 
@@ -160,9 +178,9 @@ struct skeleton_names {
 /// it: metres in mbk's body frame, z up (the file's Y up is turned to z by the loader).
 [[nodiscard]] inline definitions makehuman_definitions() {
   return standard_definitions("makehuman",
-                              {"pelvis", "spine_01", "neck_01", "head",
-                               {"thigh_r", "calf_r", "foot_r", "upperarm_r", "lowerarm_r", "hand_r"},
-                               {"thigh_l", "calf_l", "foot_l", "upperarm_l", "lowerarm_l", "hand_l"}},
+                              {"pelvis", "spine_01", "spine_03", "neck_01", "head",
+                               {"thigh_r", "calf_r", "foot_r", "ball_r", "upperarm_r", "lowerarm_r", "hand_r"},
+                               {"thigh_l", "calf_l", "foot_l", "ball_l", "upperarm_l", "lowerarm_l", "hand_l"}},
                               Vector3d::UnitZ());
 }
 
@@ -171,9 +189,9 @@ struct skeleton_names {
 [[nodiscard]] inline definitions smplx_definitions() {
   definitions d = standard_definitions(
       "smplx",
-      {"pelvis", "spine1", "neck", "head",
-       {"right_hip", "right_knee", "right_ankle", "right_shoulder", "right_elbow", "right_wrist"},
-       {"left_hip", "left_knee", "left_ankle", "left_shoulder", "left_elbow", "left_wrist"}},
+      {"pelvis", "spine1", "spine3", "neck", "head",
+       {"right_hip", "right_knee", "right_ankle", "right_foot", "right_shoulder", "right_elbow", "right_wrist"},
+       {"left_hip", "left_knee", "left_ankle", "left_foot", "left_shoulder", "left_elbow", "left_wrist"}},
       Vector3d::UnitY());
   for (auto& l : d.lengths) {
     if (l.name == "height") l = {"height", at_vertex(8976), mean_of({at_vertex(8846), at_vertex(8635)})};

@@ -63,6 +63,8 @@ struct plan {
     index_t joint, axis_from, axis_to, lateral_from;
     double lateral_weight;
     std::vector<index_t> faces;
+    index_t turn_from = -1, turn_to = -1;  ///< the axis the normal turns against (-1: none)
+    double rest_angle = 0;                 ///< angle (rad) between the two axes in the rest pose
   };
   struct segment {
     std::string name;
@@ -90,6 +92,31 @@ template <mesh::PointRange V, mesh::TriangleRange F>
         break;
       }
   return out;
+}
+/// The angle (rad) between two vectors, NaN when one is zero or not finite.
+[[nodiscard]] inline double angle_between(const Vector3d& a, const Vector3d& b) {
+  if (!(a.norm() > 0 && b.norm() > 0) || !a.allFinite() || !b.allFinite()) return missing();
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+/// The normal of a boundary plane on posed joints (definitions.hpp, boundary_def): the segment
+/// axis plus the lateral term, or the segment axis turned with the joint towards the other axis
+/// by half the change of their angle from the rest pose. NaN when an axis is degenerate.
+template <class JointAt, class Boundary>
+[[nodiscard]] Vector3d boundary_normal(const Boundary& b, JointAt joint) {
+  const Vector3d axis = joint(b.axis_to) - joint(b.axis_from);
+  if (!(axis.norm() > 0) || !axis.allFinite()) return Vector3d::Constant(missing());
+  const Vector3d a = axis.normalized();
+  if (b.lateral_from >= 0) return a + b.lateral_weight * (joint(b.joint) - joint(b.lateral_from)).normalized();
+  if (b.turn_from < 0) return a;
+  const Vector3d other = joint(b.turn_to) - joint(b.turn_from);
+  const double alpha = angle_between(a, other);
+  if (!std::isfinite(alpha)) return Vector3d::Constant(missing());
+  const Vector3d across = other - other.dot(a) * a;  // towards the other axis, square to a
+  // Axes (nearly) parallel: the plane of the two axes is undefined, but then the turn is at
+  // most half the rest angle, which the turning plane exists to follow, not to create.
+  if (!(across.norm() > 1e-12 * other.norm())) return a;
+  const double half_turn = (alpha - b.rest_angle) / 2;
+  return std::cos(half_turn) * a + std::sin(half_turn) * across.normalized();
 }
 [[nodiscard]] inline index_t find_name(const std::vector<std::string>& names, const std::string& n) {
   for (std::size_t i = 0; i < names.size(); ++i)
@@ -127,6 +154,14 @@ template <mesh::PointRange RestVertices, mesh::TriangleRange Faces, mesh::PointR
     plan::boundary pb{b.name,           joint(b.joint), joint(b.axis_from), joint(b.axis_to),
                       b.lateral_from.empty() ? index_t{-1} : joint(b.lateral_from), b.lateral_weight, {}};
     pb.faces = detail::faces_near(rest_v, faces, rest_joint(pb.joint), b.region_radius_m);
+    if (!b.turn_from.empty()) {
+      MBK_EXPECTS(pb.lateral_from < 0, "boundary", b.name, "expected either a lateral axis or a turning axis, not both");
+      pb.turn_from = joint(b.turn_from);
+      pb.turn_to = joint(b.turn_to);
+      pb.rest_angle = detail::angle_between(rest_joint(pb.axis_to) - rest_joint(pb.axis_from),
+                                            rest_joint(pb.turn_to) - rest_joint(pb.turn_from));
+      MBK_EXPECTS(std::isfinite(pb.rest_angle), "boundary", b.name, "expected non-degenerate axes in the rest pose");
+    }
     p.boundaries.push_back(std::move(pb));
   }
   for (const auto& s : defs.segments) {
@@ -279,9 +314,8 @@ template <mesh::PointRange Vertices, mesh::TriangleRange Faces, mesh::PointRange
   // Segments: cut along each boundary, then the closed parts.
   for (const auto& b : p.boundaries) {
     const Vector3d centre = joint(b.joint);
-    Vector3d n = (joint(b.axis_to) - joint(b.axis_from)).normalized();
-    if (b.lateral_from >= 0) n += b.lateral_weight * (centre - joint(b.lateral_from)).normalized();
-    if (!(n.norm() > 0) || !centre.allFinite()) {
+    const Vector3d n = detail::boundary_normal(b, joint);
+    if (!(n.norm() > 0) || !n.allFinite() || !centre.allFinite()) {
       out.warnings.push_back(b.name + " boundary: degenerate plane");
       continue;
     }
@@ -292,8 +326,12 @@ template <mesh::PointRange Vertices, mesh::TriangleRange Faces, mesh::PointRange
     ws.faces.assign(b.faces.begin(), b.faces.end());
     if (!ws.faces.empty())
       for (index_t f = mesh::count_of(faces); f < ws.mesh.face_count(); ++f) ws.faces.push_back(f);
-    const auto st = mesh::cut_in_place(ws.mesh, pl, mesh::cut_selection<double>::nearest_to(centre), ws.section,
-                                       std::span<const index_t>(ws.faces));
+    // Only the loop around the joint is cut. In a pose the section around the joint can be
+    // larger than in the rest pose the subset was chosen on and leave it (an open chain there):
+    // then the whole mesh is cut, as the circumferences fall back to it.
+    const auto selection = mesh::cut_selection<double>::around(centre);
+    auto st = mesh::cut_in_place(ws.mesh, pl, selection, ws.section, std::span<const index_t>(ws.faces));
+    if (st == mesh::mesh_status::empty && !ws.faces.empty()) st = mesh::cut_in_place(ws.mesh, pl, selection, ws.section);
     if (st != mesh::mesh_status::ok) out.warnings.push_back(b.name + " boundary: " + mesh::to_string(st));
   }
   const auto comp = mesh::connected_components(ws.mesh.faces, ws.mesh.vertex_count());

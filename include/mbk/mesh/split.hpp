@@ -77,9 +77,13 @@ struct cut_selection {
   bool all_loops = true;
   /// When !all_loops: the region (outer loop and its holes) of nearest_loop(section, near).
   Vec3<T> near = Vec3<T>::Zero();
+  /// When !all_loops: only a loop around near's projection (non-zero winding number) qualifies;
+  /// without one nothing is cut (status empty) instead of cutting the loop closest to near.
+  bool around_only = false;
 
   [[nodiscard]] static cut_selection all() { return {}; }
-  [[nodiscard]] static cut_selection nearest_to(const Vec3<T>& point) { return {false, point}; }
+  [[nodiscard]] static cut_selection nearest_to(const Vec3<T>& point) { return {false, point, false}; }
+  [[nodiscard]] static cut_selection around(const Vec3<T>& point) { return {false, point, true}; }
 };
 
 /// Cuts `mesh` in place along the selected loops of its section by the plane and closes both
@@ -91,8 +95,8 @@ struct cut_selection {
 /// mesh); loops leaving the subset are not cut. `section` is the caller's reusable buffer and holds
 /// the section afterwards. Status: open_section when a loop of the section does not close (only
 /// with the whole mesh: with a subset, leaving it is expected), non_manifold_edge from the
-/// section, empty when the selection designates no loop (the plane misses the mesh; nothing is
-/// cut).
+/// section, empty when the selection designates no loop (the plane misses the mesh, or with
+/// cut_selection::around no closed loop winds around the point; nothing is cut).
 template <class T>
 mesh_status cut_in_place(triangle_mesh<T>& mesh, const plane<T>& pl, const cut_selection<T>& selection,
                          plane_section<T>& section, std::span<const index_t> face_subset = {}) {
@@ -106,7 +110,8 @@ mesh_status cut_in_place(triangle_mesh<T>& mesh, const plane<T>& pl, const cut_s
   std::vector<section_region> regions;
   if (selection.all_loops) {
     regions = all;
-  } else if (const index_t i = nearest_loop(section, selection.near); i >= 0) {
+  } else if (const index_t i = nearest_loop(section, selection.near);
+             i >= 0 && (!selection.around_only || loop_winding_number(section.loop(i), selection.near, section.normal) != 0)) {
     for (const auto& r : all)
       if (std::find(r.loops.begin(), r.loops.end(), i) != r.loops.end()) regions.push_back(r);
   }
