@@ -331,6 +331,17 @@ TEST_CASE("cutting only the loop nearest a point", "[mesh][split]") {
     REQUIRE(parts.size() == 3);
     CHECK_THAT(mass_properties(parts[0].vertices, parts[0].faces, assume_closed).volume,
                WithinRel(test::regular_prism(0.1, 1.0, 32).volume, 1e-12));
+    // around(): only a loop around the point's projection is cut. Between the legs (x = 0.15)
+    // nearest_to cuts the closer leg's loop; around cuts nothing (status empty, mesh unchanged).
+    const plane<double> mid({0, 0, 0.6}, {0, 0, 1});
+    CHECK(split_components(cut_by_plane(m.vertices, m.faces, mid, cut_selection<double>::nearest_to({0.15, 0, 0.6})).value)
+              .size() == 3);
+    const auto between = cut_by_plane(m.vertices, m.faces, mid, cut_selection<double>::around({0.15, 0, 0.6}));
+    CHECK(between.status == mesh_status::empty);
+    CHECK(between.value.faces.size() == m.faces.size());
+    const auto inside = cut_by_plane(m.vertices, m.faces, mid, cut_selection<double>::around({0.31, 0.01, 0.6}));
+    REQUIRE(inside.ok());
+    CHECK(split_components(inside.value).size() == 3);
     // A plane that misses everything: status empty, mesh unchanged.
     const auto miss = cut_by_plane(m.vertices, m.faces, plane<double>({0, 0, 5}, {0, 0, 1}));
     CHECK(miss.status == mesh_status::empty);
