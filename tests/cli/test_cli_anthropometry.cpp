@@ -122,11 +122,10 @@ TEST_CASE("anthropometry usage errors exit 2 and write nothing, an unwritable ou
   fs::remove_all(dir);
 }
 
-// [!mayfail] until the known neck-cut bug is fixed (issue 9): on the fitted, posed mesh the neck
-// boundary plane cuts an empty part, so the head, torso and pelvis segments are not separated
-// and the command warns; every other check of this case passes.
+// The fitted, posed mesh used to lose its neck cut (an empty part: head, torso and pelvis not
+// separated, a warning); the turning boundary planes fixed it (issue 9), so no warning is expected.
 TEST_CASE("anthropometry --trc on Pose2Sim's static trial: the chosen frame, the fit, the participant's 1.72 m",
-          "[cli][anthropometry][shared][!mayfail]") {
+          "[cli][anthropometry][shared]") {
   const std::string trial =
       "pose2sim-demo/S00_P00_SingleParticipant/S00_P00_T00_StaticTrial/pose-3d/S00_P00_T00_StaticTrial_0-12.trc";
   MBK_REQUIRE_SHARED(trial);
