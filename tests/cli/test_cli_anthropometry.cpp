@@ -19,6 +19,28 @@ namespace fs = std::filesystem;
 using Catch::Matchers::WithinRel;
 using mbk::test::run_cli;
 
+namespace {
+/// The torso and arm weights are positive numbers and the 15 segments (each with a mass and an
+/// inertia) sum to the weight.
+template <class Json>
+void check_weights_and_segments(const Json& j) {
+  for (const char* key : {"torso_weight_kg", "left_arm_weight_kg", "right_arm_weight_kg"}) {
+    CAPTURE(key);
+    REQUIRE(j[key].is_number());
+    CHECK(j[key].template get<double>() > 0);
+  }
+  REQUIRE(j["segments"].size() == 15);
+  double mass = 0;
+  for (const auto& s : j["segments"]) {
+    CAPTURE(s["name"]);
+    REQUIRE(s["mass_kg"].is_number());
+    mass += s["mass_kg"].template get<double>();
+    CHECK(s["inertia_kg_m2"].size() == 3);
+  }
+  CHECK_THAT(mass, WithinRel(j["weight_kg"].template get<double>(), 1e-12));
+}
+}  // namespace
+
 TEST_CASE("anthropometry --rest-pose --body procedural writes every measurement and the mesh", "[cli][anthropometry]") {
   const fs::path dir = mbk::test::temp_dir("anthropometry");
   const auto json_path = dir / "a.json", obj_path = dir / "a.obj";
@@ -44,19 +66,12 @@ TEST_CASE("anthropometry --rest-pose --body procedural writes every measurement 
     CHECK(c.get<double>() > 0.1);
     CHECK(c.get<double>() < 1.5);
   }
-  for (const char* key : {"shoulder_width_m", "arm_length_m", "torso_length_m", "volume_m3", "torso_weight_kg",
-                          "left_arm_weight_kg", "right_arm_weight_kg"}) {
+  for (const char* key : {"shoulder_width_m", "arm_length_m", "torso_length_m", "volume_m3"}) {
     CAPTURE(key);
     REQUIRE(j[key].is_number());
     CHECK(j[key].get<double>() > 0);
   }
-  REQUIRE(j["segments"].size() == 15);
-  double mass = 0;
-  for (const auto& s : j["segments"]) {
-    mass += s["mass_kg"].get<double>();
-    CHECK(s["inertia_kg_m2"].size() == 3);
-  }
-  CHECK_THAT(mass, WithinRel(j["weight_kg"].get<double>(), 1e-12));
+  check_weights_and_segments(j);
   // The mesh written is the one measured: closed, same volume, spanning the stature.
   const auto obj = mbk::io::read_obj(obj_path);
   const auto tri = obj.triangles();
@@ -185,18 +200,6 @@ TEST_CASE("anthropometry --trc on a synthetic walk: a posed frame gets every seg
   const auto j = mbk::io::read_json(json_path);
   CHECK(j["frame"] == 63);
   CHECK(j["warnings"].empty());
-  for (const char* key : {"torso_weight_kg", "left_arm_weight_kg", "right_arm_weight_kg"}) {
-    CAPTURE(key);
-    REQUIRE(j[key].is_number());
-    CHECK(j[key].get<double>() > 0);
-  }
-  REQUIRE(j["segments"].size() == 15);
-  double mass = 0;
-  for (const auto& s : j["segments"]) {
-    CAPTURE(s["name"]);
-    REQUIRE(s["mass_kg"].is_number());
-    mass += s["mass_kg"].get<double>();
-  }
-  CHECK_THAT(mass, WithinRel(j["weight_kg"].get<double>(), 1e-12));
+  check_weights_and_segments(j);
   fs::remove_all(dir);
 }
