@@ -1,7 +1,7 @@
 // The measurements of a body mesh (anthropometry/measure.hpp) on the procedural body at two
-// subdivision levels (2: 8.6k vertices; 3: 34k; SMPL-X's 10,475 and MakeHuman's 13,380 lie
-// between): the goal is volume + the 17 measurements in <= 1 ms on one thread for a
-// 10k-20k-vertex mesh.
+// subdivision levels (2: 7.7k vertices; 3: 31k) and on MakeHuman's default human (13,380
+// vertices, ../shared/data/makehuman, argument 0; skipped without the shared data): the issue's
+// goal is volume + the 17 measurements in <= 1 ms on one thread for a 10k-20k-vertex mesh.
 //   BM_MeasureWithoutSegments: volume, 14 circumferences, 5 lengths, weight (no segment cuts).
 //   BM_MeasureAll:             the same plus the 14 boundary cuts, the connected parts and the
 //                              15 segments' masses, centres of mass and inertias (torso and arm
@@ -23,6 +23,7 @@
 #include "mbk/anthropometry/body_model_plan.hpp"
 #include "mbk/body/forward.hpp"
 #include "mbk/body/procedural_body.hpp"
+#include "mbk/io/makehuman.hpp"
 #include "mbk/io/npy.hpp"
 
 namespace {
@@ -35,15 +36,17 @@ struct fixture {
   mbk::RowsX3<double> vertices, joints;
   A::plan all, without_segments;
 
-  explicit fixture(int level) : model(mbk::body::make_procedural_body<double>({level})) {
+  explicit fixture(int level)
+      : model(level > 0 ? mbk::body::make_procedural_body<double>({level})
+                        : mbk::io::load_makehuman<double>(std::filesystem::path(MBK_SHARED_DATA_DIR) / "makehuman")) {
     mbk::body::body_parameters<double> p(model);
-    p.beta = mbk::body::procedural_beta({1.70, 0.1, 0.3});
+    if (level > 0) p.beta = mbk::body::procedural_beta({1.70, 0.1, 0.3});
     mbk::body::body_workspace<double> ws(model);
     vertices.resize(model.vertices(), 3);
     mbk::body::forward(model, p, ws, vertices);
     joints = ws.posed_joints;
     all = A::make_plan(model);
-    A::definitions d = A::definitions_for("procedural");
+    A::definitions d = A::definitions_for(model.name);
     d.boundaries.clear();
     d.segments.clear();
     d.torso.clear();
@@ -56,12 +59,22 @@ struct fixture {
   }
 };
 
+bool have_makehuman() { return std::filesystem::exists(std::filesystem::path(MBK_SHARED_DATA_DIR) / "makehuman"); }
+
 const fixture& body_at(int level) {
   static const fixture f2(2), f3(3);
+  if (level == 0) {
+    static const fixture mh(0);
+    return mh;
+  }
   return level == 2 ? f2 : f3;
 }
 
 void run(benchmark::State& state, bool segments) {
+  if (state.range(0) == 0 && !have_makehuman()) {
+    state.SkipWithError("../shared/data/makehuman is absent");
+    return;
+  }
   const auto& f = body_at(static_cast<int>(state.range(0)));
   A::measure_workspace ws;
   for (auto _ : state) {
@@ -74,10 +87,10 @@ void run(benchmark::State& state, bool segments) {
 }
 
 void BM_MeasureWithoutSegments(benchmark::State& state) { run(state, false); }
-BENCHMARK(BM_MeasureWithoutSegments)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MeasureWithoutSegments)->Arg(2)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
 
 void BM_MeasureAll(benchmark::State& state) { run(state, true); }
-BENCHMARK(BM_MeasureAll)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MeasureAll)->Arg(2)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
 
 void BM_MakePlan(benchmark::State& state) {
   const auto& f = body_at(static_cast<int>(state.range(0)));

@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <span>
@@ -53,6 +54,7 @@ struct plan {
     resolved_point through;
     index_t axis_from, axis_to;
     std::vector<index_t> faces;  ///< empty: all
+    std::vector<index_t> vertices{};  ///< the vertices of `faces`, each once
   };
   struct length {
     std::string name;
@@ -63,6 +65,8 @@ struct plan {
     index_t joint, axis_from, axis_to, lateral_from;
     double lateral_weight;
     std::vector<index_t> faces;
+    std::vector<index_t> vertices{};       ///< the vertices of `faces`, each once
+    std::vector<char> overlaps{};          ///< per earlier boundary: do their face subsets share a face
     index_t turn_from = -1, turn_to = -1;  ///< the axis the normal turns against (-1: none)
     double rest_angle = 0;                 ///< angle (rad) between the two axes in the rest pose
   };
@@ -118,6 +122,36 @@ template <class JointAt, class Boundary>
   const double half_turn = (alpha - b.rest_angle) / 2;
   return std::cos(half_turn) * a + std::sin(half_turn) * across.normalized();
 }
+/// The vertices of the listed faces, each once, in increasing order.
+template <mesh::TriangleRange F>
+[[nodiscard]] std::vector<index_t> vertices_of(const F& faces, const std::vector<index_t>& subset, index_t vertex_count) {
+  std::vector<char> used(static_cast<std::size_t>(vertex_count), 0);
+  for (index_t f : subset)
+    for (index_t v : mesh::triangle_at(faces, f)) used[static_cast<std::size_t>(v)] = 1;
+  std::vector<index_t> out;
+  for (index_t v = 0; v < vertex_count; ++v)
+    if (used[static_cast<std::size_t>(v)]) out.push_back(v);
+  return out;
+}
+/// The region around `centre` that a section's loop around it needs: faces within 1.5 x the
+/// largest distance from `centre` of that loop in the rest pose plus 2 cm (the loop moves and
+/// grows a little in a pose), at most `radius`. The definitions' radii are generous (they must
+/// hold any model's loop); this keeps a slice from scanning a whole trunk for a wrist. A posed
+/// loop that leaves the subset is no loss: measure() then slices the whole mesh. Without a closed
+/// loop around the point in the rest pose the subset is kept as it is.
+template <mesh::PointRange V, mesh::TriangleRange F>
+[[nodiscard]] std::vector<index_t> tightened_faces(const V& vertices, const F& faces, std::vector<index_t> subset,
+                                                   const Vector3d& centre, const Vector3d& normal, double radius) {
+  if (subset.empty() || !(normal.norm() > 0) || !normal.allFinite()) return subset;
+  mesh::plane_section<double> section;
+  mesh::slice(vertices, faces, mesh::plane<double>(centre, normal.normalized()), section, subset);
+  const index_t loop = mesh::nearest_loop(section, centre);
+  if (loop < 0 || mesh::loop_winding_number(section.loop(loop), centre, section.normal) == 0) return subset;
+  double reach = 0;
+  for (const auto& x : section.loop(loop)) reach = std::max(reach, (x - centre).norm());
+  const double tight = 1.5 * reach + 0.02;
+  return tight < radius ? faces_near(vertices, faces, centre, tight) : subset;
+}
 [[nodiscard]] inline index_t find_name(const std::vector<std::string>& names, const std::string& n) {
   for (std::size_t i = 0; i < names.size(); ++i)
     if (names[i] == n) return static_cast<index_t>(i);
@@ -145,7 +179,10 @@ template <mesh::PointRange RestVertices, mesh::TriangleRange Faces, mesh::PointR
   auto rest_joint = [&](index_t j) { return mesh::point_at<double>(rest_j, j); };
   for (const auto& c : defs.circumferences) {
     plan::circumference pc{c.name, resolve(c.through, names, rest_v, rest_j, up), joint(c.axis_from), joint(c.axis_to), {}};
-    pc.faces = detail::faces_near(rest_v, faces, pc.through.evaluate(rest_v, rest_j), c.region_radius_m);
+    const Vector3d point = pc.through.evaluate(rest_v, rest_j);
+    pc.faces = detail::tightened_faces(rest_v, faces, detail::faces_near(rest_v, faces, point, c.region_radius_m), point,
+                                       rest_joint(pc.axis_to) - rest_joint(pc.axis_from), c.region_radius_m);
+    pc.vertices = detail::vertices_of(faces, pc.faces, p.vertex_count);
     p.circumferences.push_back(std::move(pc));
   }
   for (const auto& l : defs.lengths)
@@ -153,7 +190,6 @@ template <mesh::PointRange RestVertices, mesh::TriangleRange Faces, mesh::PointR
   for (const auto& b : defs.boundaries) {
     plan::boundary pb{b.name,           joint(b.joint), joint(b.axis_from), joint(b.axis_to),
                       b.lateral_from.empty() ? index_t{-1} : joint(b.lateral_from), b.lateral_weight, {}};
-    pb.faces = detail::faces_near(rest_v, faces, rest_joint(pb.joint), b.region_radius_m);
     if (!b.turn_from.empty()) {
       MBK_EXPECTS(pb.lateral_from < 0, "boundary", b.name, "expected either a lateral axis or a turning axis, not both");
       pb.turn_from = joint(b.turn_from);
@@ -161,6 +197,15 @@ template <mesh::PointRange RestVertices, mesh::TriangleRange Faces, mesh::PointR
       pb.rest_angle = detail::angle_between(rest_joint(pb.axis_to) - rest_joint(pb.axis_from),
                                             rest_joint(pb.turn_to) - rest_joint(pb.turn_from));
       MBK_EXPECTS(std::isfinite(pb.rest_angle), "boundary", b.name, "expected non-degenerate axes in the rest pose");
+    }
+    pb.faces = detail::tightened_faces(rest_v, faces, detail::faces_near(rest_v, faces, rest_joint(pb.joint), b.region_radius_m),
+                                       rest_joint(pb.joint), detail::boundary_normal(pb, rest_joint), b.region_radius_m);
+    pb.vertices = detail::vertices_of(faces, pb.faces, p.vertex_count);
+    for (const auto& earlier : p.boundaries) {  // both subsets are sorted
+      std::vector<index_t> common;
+      std::set_intersection(pb.faces.begin(), pb.faces.end(), earlier.faces.begin(), earlier.faces.end(),
+                            std::back_inserter(common));
+      pb.overlaps.push_back(!common.empty() || pb.faces.empty() || earlier.faces.empty() ? 1 : 0);
     }
     p.boundaries.push_back(std::move(pb));
   }
@@ -254,6 +299,15 @@ struct measure_workspace {
   mesh::triangle_mesh<double> mesh;
   mesh::plane_section<double> section;
   std::vector<index_t> faces;  ///< a boundary's face subset plus the faces earlier cuts appended
+  std::vector<index_t> vertices;  ///< their vertices (the subset's plus those earlier cuts appended)
+  /// Where each boundary cut's appended faces and vertices begin, and whether it cut the whole
+  /// mesh (a fallback whose pieces can lie outside its subset).
+  struct cut_range {
+    index_t first_face, first_vertex;
+    bool whole_mesh;
+  };
+  std::vector<cut_range> appended;
+  mesh::mesh_components components;
 };
 
 /// Measures a posed mesh of the plan's model: vertices and faces (the model's topology, closed),
@@ -290,7 +344,7 @@ template <mesh::PointRange Vertices, mesh::TriangleRange Faces, mesh::PointRange
     const mesh::plane<double> pl(cv.point, cv.normal);
     index_t loop = -1;
     if (!c.faces.empty()) {
-      mesh::slice(mv, mf, pl, ws.section, c.faces);
+      mesh::slice(mv, mf, pl, ws.section, std::span<const index_t>(c.faces), std::span<const index_t>(c.vertices));
       loop = mesh::nearest_loop(ws.section, cv.point);
       if (loop >= 0 && mesh::loop_winding_number(ws.section.loop(loop), cv.point, cv.normal) == 0) loop = -1;
     }
@@ -312,29 +366,47 @@ template <mesh::PointRange Vertices, mesh::TriangleRange Faces, mesh::PointRange
   out.height_m = out.lengths[static_cast<std::size_t>(p.height)].m;
 
   // Segments: cut along each boundary, then the closed parts.
-  for (const auto& b : p.boundaries) {
+  ws.appended.clear();
+  for (std::size_t i = 0; i < p.boundaries.size(); ++i) {
+    const auto& b = p.boundaries[i];
     const Vector3d centre = joint(b.joint);
     const Vector3d n = detail::boundary_normal(b, joint);
+    measure_workspace::cut_range appended{ws.mesh.face_count(), ws.mesh.vertex_count(), false};
     if (!(n.norm() > 0) || !n.allFinite() || !centre.allFinite()) {
       out.warnings.push_back(b.name + " boundary: degenerate plane");
+      ws.appended.push_back(appended);
       continue;
     }
     const mesh::plane<double> pl(centre, n);
     // The plan's subset holds faces of the uncut mesh; an earlier cut nearby replaced some of
     // them by pieces and caps appended after the original faces, which the subset must see too
-    // (without them a loop crossing an earlier cut's faces would not close).
+    // (without them a loop crossing an earlier cut's faces would not close): those of the
+    // earlier cuts whose subsets share faces with this one, and of any that cut the whole mesh.
     ws.faces.assign(b.faces.begin(), b.faces.end());
+    ws.vertices.assign(b.vertices.begin(), b.vertices.end());
     if (!ws.faces.empty())
-      for (index_t f = mesh::count_of(faces); f < ws.mesh.face_count(); ++f) ws.faces.push_back(f);
+      for (std::size_t j = 0; j < i; ++j) {
+        const auto& r = ws.appended[j];
+        if (!r.whole_mesh && !b.overlaps[j]) continue;
+        const auto& next = j + 1 < i ? ws.appended[j + 1] : appended;
+        for (index_t f = r.first_face; f < next.first_face; ++f) ws.faces.push_back(f);
+        for (index_t v = r.first_vertex; v < next.first_vertex; ++v) ws.vertices.push_back(v);
+      }
     // Only the loop around the joint is cut. In a pose the section around the joint can be
     // larger than in the rest pose the subset was chosen on and leave it (an open chain there):
     // then the whole mesh is cut, as the circumferences fall back to it.
     const auto selection = mesh::cut_selection<double>::around(centre);
-    auto st = mesh::cut_in_place(ws.mesh, pl, selection, ws.section, std::span<const index_t>(ws.faces));
-    if (st == mesh::mesh_status::empty && !ws.faces.empty()) st = mesh::cut_in_place(ws.mesh, pl, selection, ws.section);
+    auto st = mesh::cut_in_place(ws.mesh, pl, selection, ws.section, std::span<const index_t>(ws.faces),
+                                 std::span<const index_t>(ws.vertices));
+    if (st == mesh::mesh_status::empty && !ws.faces.empty()) {
+      st = mesh::cut_in_place(ws.mesh, pl, selection, ws.section);
+      appended.whole_mesh = true;
+    }
     if (st != mesh::mesh_status::ok) out.warnings.push_back(b.name + " boundary: " + mesh::to_string(st));
+    ws.appended.push_back(appended);
   }
-  const auto comp = mesh::connected_components(ws.mesh.faces, ws.mesh.vertex_count());
+  mesh::connected_components(ws.mesh.faces, ws.mesh.vertex_count(), ws.components);
+  const auto& comp = ws.components;
   const auto parts = mesh::mass_properties_by_label(ws.mesh.vertices, ws.mesh.faces, comp.face_component, comp.count);
   out.volume_m3 = 0;
   for (const auto& part : parts) out.volume_m3 += part.volume;

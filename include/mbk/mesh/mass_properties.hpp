@@ -63,8 +63,9 @@ class volume_integrals {
 
   [[nodiscard]] const Vec3<S>& reference() const noexcept { return ref_; }
 
-  /// Adds the signed tetrahedron (reference, a, b, c).
-  void add(const Vec3<S>& pa, const Vec3<S>& pb, const Vec3<S>& pc) {
+  /// Adds the signed tetrahedron (reference, a, b, c). Inlined: it is the whole inner loop of
+  /// the per-face passes, which GCC otherwise calls out of line.
+  [[gnu::always_inline]] void add(const Vec3<S>& pa, const Vec3<S>& pb, const Vec3<S>& pc) {
     const Vec3<S> a = pa - ref_, b = pb - ref_, c = pc - ref_;
     const S d = a.dot(b.cross(c));
     const Vec3<S> s = a + b + c;

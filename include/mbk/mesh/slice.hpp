@@ -92,10 +92,13 @@ struct plane_section {
 
 namespace detail {
 
-/// The slicing pass over `nf` faces given by face_index(k), k in [0, nf).
+/// The slicing pass over `nf` faces given by face_index(k), k in [0, nf). Signed distances: of
+/// every vertex (all_faces), of the listed vertices (vertex_subset: every vertex of the faces),
+/// or else of each vertex on first use.
 template <PointRange Vertices, TriangleRange Faces, class FaceIndex>
 void slice_faces(const Vertices& vertices, const Faces& faces, const plane<point_scalar_t<Vertices>>& pl,
-                 plane_section<point_scalar_t<Vertices>>& out, index_t nf, FaceIndex face_index, bool all_faces) {
+                 plane_section<point_scalar_t<Vertices>>& out, index_t nf, FaceIndex face_index, bool all_faces,
+                 std::span<const index_t> vertex_subset = {}) {
   using T = point_scalar_t<Vertices>;
   using S = accumulator_t<T>;
   out.clear();
@@ -108,8 +111,14 @@ void slice_faces(const Vertices& vertices, const Faces& faces, const plane<point
   // face around it). All vertices when slicing the whole mesh, else on demand with an epoch stamp.
   auto& distance = w.distance;
   if (distance.size() < static_cast<std::size_t>(nv)) distance.resize(static_cast<std::size_t>(nv));
+  const bool listed = !all_faces && !vertex_subset.empty();
   if (all_faces) {
     for (index_t v = 0; v < nv; ++v) distance[static_cast<std::size_t>(v)] = p.signed_distance(point_at<S>(vertices, v));
+  } else if (listed) {
+    for (const index_t v : vertex_subset) {
+      MBK_EXPECTS(v >= 0 && v < nv, "vertex subset index", v, "expected in [0, vertex count)");
+      distance[static_cast<std::size_t>(v)] = p.signed_distance(point_at<S>(vertices, v));
+    }
   } else {
     if (w.stamp.size() < static_cast<std::size_t>(nv)) w.stamp.resize(static_cast<std::size_t>(nv), 0);
     if (++w.epoch == 0) {  // wrapped around: reset the stamps
@@ -119,7 +128,7 @@ void slice_faces(const Vertices& vertices, const Faces& faces, const plane<point
   }
   auto dist = [&](index_t v) -> S {
     const auto i = static_cast<std::size_t>(v);
-    if (!all_faces && w.stamp[i] != w.epoch) {
+    if (!all_faces && !listed && w.stamp[i] != w.epoch) {
       distance[i] = p.signed_distance(point_at<S>(vertices, v));
       w.stamp[i] = w.epoch;
     }
@@ -217,6 +226,26 @@ void slice(const Vertices& vertices, const Faces& faces, const plane<point_scala
         return f;
       },
       false);
+}
+
+/// Section of the faces listed in face_subset, with `vertex_subset` listing every vertex of those
+/// faces (each once, e.g. precomputed for a fixed topology): their signed distances are computed
+/// in one pass instead of on first use, the fast form for a subset sliced again and again. A
+/// vertex of the faces missing from the list is classified by a stale distance (a wrong section,
+/// never an out-of-bounds access).
+template <PointRange Vertices, TriangleRange Faces>
+void slice(const Vertices& vertices, const Faces& faces, const plane<point_scalar_t<Vertices>>& pl,
+           plane_section<point_scalar_t<Vertices>>& out, std::span<const index_t> face_subset,
+           std::span<const index_t> vertex_subset) {
+  const index_t nf = count_of(faces);
+  detail::slice_faces(
+      vertices, faces, pl, out, static_cast<index_t>(face_subset.size()),
+      [face_subset, nf](index_t k) {
+        const index_t f = face_subset[static_cast<std::size_t>(k)];
+        MBK_EXPECTS(f >= 0 && f < nf, "face subset index", f, "expected in [0, face count)");
+        return f;
+      },
+      false, vertex_subset);
 }
 
 /// Convenience: the section as a new object.

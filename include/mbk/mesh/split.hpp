@@ -97,14 +97,16 @@ struct cut_selection {
 /// with the whole mesh: with a subset, leaving it is expected), non_manifold_edge from the
 /// section, empty when the selection designates no loop (the plane misses the mesh, or with
 /// cut_selection::around no closed loop winds around the point; nothing is cut).
+/// `vertex_subset`, when not empty, lists every vertex of the face subset (slice()'s fast form).
 template <class T>
 mesh_status cut_in_place(triangle_mesh<T>& mesh, const plane<T>& pl, const cut_selection<T>& selection,
-                         plane_section<T>& section, std::span<const index_t> face_subset = {}) {
+                         plane_section<T>& section, std::span<const index_t> face_subset = {},
+                         std::span<const index_t> vertex_subset = {}) {
   using S = accumulator_t<T>;
   if (face_subset.empty()) {
     slice(mesh.vertices, mesh.faces, pl, section);
   } else {
-    slice(mesh.vertices, mesh.faces, pl, section, face_subset);
+    slice(mesh.vertices, mesh.faces, pl, section, face_subset, vertex_subset);
   }
   const std::vector<section_region> all = section_regions(section);
   std::vector<section_region> regions;

@@ -176,14 +176,19 @@ struct mesh_components {
   std::vector<index_t> face_component;    ///< component of each face, numbered by first face
   std::vector<index_t> vertex_component;  ///< component of each vertex, -1 for unused vertices
   index_t count = 0;
+  std::vector<index_t> union_find;        ///< scratch of connected_components (kept for reuse)
 };
 
+/// connected_components into `out`, reusing its buffers (no allocation once they are large
+/// enough: the per-frame form for a mesh measured again and again).
 template <TriangleRange Faces>
-[[nodiscard]] mesh_components connected_components(const Faces& faces, index_t vertex_count) {
+void connected_components(const Faces& faces, index_t vertex_count, mesh_components& out) {
   MBK_EXPECTS(vertex_count >= 0, "vertex_count", vertex_count, "expected >= 0");
   const index_t nf = count_of(faces);
-  // Union-find over vertices with path halving; each face unites its three vertices.
-  std::vector<index_t> parent(static_cast<std::size_t>(vertex_count));
+  // Union-find over vertices with path halving; each face unites its three vertices; a root is
+  // the smallest vertex of its set.
+  auto& parent = out.union_find;
+  parent.resize(static_cast<std::size_t>(vertex_count));
   std::iota(parent.begin(), parent.end(), index_t{0});
   auto find = [&](index_t v) {
     while (parent[static_cast<std::size_t>(v)] != v) {
@@ -204,18 +209,29 @@ template <TriangleRange Faces>
     unite(t[0], t[1]);
     unite(t[1], t[2]);
   }
-  mesh_components out;
+  // Flatten: parent[v] = root of v. Roots are smaller than the vertices below them, so one pass
+  // in increasing order finds every parent already flat.
+  for (std::size_t v = 0; v < parent.size(); ++v) parent[v] = parent[static_cast<std::size_t>(parent[v])];
+  // Number the roots in the order of their first face; vertex_component doubles as the label
+  // of each root (-1: not yet numbered).
+  out.count = 0;
   out.face_component.resize(static_cast<std::size_t>(nf));
-  std::vector<index_t> label(static_cast<std::size_t>(vertex_count), -1);  // by root vertex
+  out.vertex_component.assign(static_cast<std::size_t>(vertex_count), -1);
   for (index_t f = 0; f < nf; ++f) {
-    const index_t root = find(triangle_at(faces, f)[0]);
-    auto& l = label[static_cast<std::size_t>(root)];
+    const auto root = static_cast<std::size_t>(parent[static_cast<std::size_t>(triangle_at(faces, f)[0])]);
+    auto& l = out.vertex_component[root];
     if (l < 0) l = out.count++;
     out.face_component[static_cast<std::size_t>(f)] = l;
   }
-  out.vertex_component.resize(static_cast<std::size_t>(vertex_count));
-  for (index_t v = 0; v < vertex_count; ++v)
-    out.vertex_component[static_cast<std::size_t>(v)] = label[static_cast<std::size_t>(find(v))];
+  // Then every vertex takes its root's label (unused vertices are roots of their own, -1).
+  for (std::size_t v = 0; v < parent.size(); ++v)
+    out.vertex_component[v] = out.vertex_component[static_cast<std::size_t>(parent[v])];
+}
+
+template <TriangleRange Faces>
+[[nodiscard]] mesh_components connected_components(const Faces& faces, index_t vertex_count) {
+  mesh_components out;
+  connected_components(faces, vertex_count, out);
   return out;
 }
 
