@@ -15,56 +15,7 @@
 using namespace mbk;
 using namespace mbk::body;
 
-namespace {
-const body_model<double>& procedural() {
-  static const body_model<double> m = make_procedural_body<double>();
-  return m;
-}
-std::vector<std::string> body_25b_names() {
-  std::vector<std::string> n;
-  for (const auto& k : skeleton_data::body_25b) n.emplace_back(k.name);
-  return n;
-}
-/// A pose on the degrees of freedom BODY_25B keypoints observe on the procedural body: any root
-/// orientation; hip, shoulder, knee, elbow, ankle and spine rotations of up to `amplitude` rad
-/// about axes the keypoints see (no axial twist of the forearm or hand, which no keypoint fixes).
-VecX<double> observable_pose(const body_model<double>& m, std::mt19937& rng, double amplitude) {
-  std::uniform_real_distribution<double> u(-1, 1);
-  VecX<double> theta = VecX<double>::Zero(3 * m.joints());
-  Vec3<double> root(u(rng), u(rng), u(rng));
-  theta.head<3>() = root.normalized() * 3.0 * std::abs(u(rng));
-  for (const char* j : {"hip_r", "hip_l", "shoulder_r", "shoulder_l", "lumbar"})
-    for (int c = 0; c < 3; ++c) theta[3 * m.joint_index(j) + c] = amplitude * u(rng);
-  for (const char* j : {"knee_r", "knee_l", "ankle_r", "ankle_l"}) theta[3 * m.joint_index(j) + 1] = amplitude * std::abs(u(rng));
-  for (const char* j : {"elbow_r", "elbow_l"}) theta[3 * m.joint_index(j) + 1] = -amplitude * std::abs(u(rng)) - 0.3;
-  for (const char* j : {"head"}) theta[3 * m.joint_index(j) + 1] = 0.5 * amplitude * u(rng);
-  return theta;
-}
-/// Keypoints (frames x 3N) of the bound model points at the given parameters.
-MatXRowMajor<double> keypoints_of(const body_model<double>& m, const std::vector<keypoint_binding>& bindings, index_t N,
-                                  const VecX<double>& beta, const MatXRowMajor<double>& thetas, const RowsX3<double>& t) {
-  MatXRowMajor<double> y = MatXRowMajor<double>::Constant(thetas.rows(), 3 * N, std::numeric_limits<double>::quiet_NaN());
-  body_workspace<double> ws(m);
-  RowsX3<double> v(m.vertices(), 3);
-  for (index_t f = 0; f < thetas.rows(); ++f) {
-    body_parameters<double> p(m);
-    p.beta = beta;
-    p.theta = thetas.row(f).transpose();
-    p.translation = t.row(f).transpose();
-    forward(m, p, ws, v);
-    for (const auto& b : bindings)
-      y.row(f).segment<3>(3 * b.keypoint) = b.is_joint ? ws.posed_joints.row(b.index) : v.row(b.index);
-  }
-  return y;
-}
-std::string describe(const fit_result& r) {
-  std::string s = "shape stage: status " + std::to_string(static_cast<int>(r.shape_summary.status)) + ", " +
-                  std::to_string(r.shape_summary.iterations) + " iterations, cost " +
-                  std::to_string(r.shape_summary.final_cost) + "; frames:";
-  for (const auto st : r.frame_status) s += " " + std::to_string(static_cast<int>(st));
-  return s;
-}
-}  // namespace
+using namespace mbk::test;
 
 TEST_CASE("Keypoint-fit residual Jacobian (robust losses included) matches central differences", "[body][fit]") {
   // Property: the problem's analytic Jacobian, through the exact robust-loss correction
@@ -93,7 +44,8 @@ TEST_CASE("Keypoint-fit residual Jacobian (robust losses included) matches centr
     o.loss_scale = 0.2;  // some residuals on each side of the Huber threshold
     o.pose_prior = 0.01;
     o.shape_prior = 0.02;
-    body::detail::keypoint_fit_problem<double> problem(m, bindings, y, &conf, o, {0, 1}, true, VecX<double>());
+    const body::detail::point_term term(y, &conf, o.loss, o.loss_scale);
+    body::detail::keypoint_fit_problem<double> problem(m, bindings, term, o, {0, 1}, true, VecX<double>());
     VecX<double> x(problem.parameters());
     for (index_t i = 0; i < x.size(); ++i) x[i] = 0.6 * u(rng);
     VecX<double> r(problem.residuals()), rp(problem.residuals()), rm(problem.residuals());

@@ -23,6 +23,10 @@
 // rigid (Kabsch) alignment of the neutral body's keypoint points when it has no neighbour.
 // Keypoints fix the skeleton's lengths but not the body's girth: directions that move no
 // observed point are held at 0 by the shape prior.
+//
+// The data term is a parameter (detail::fit_with_term): point_term here (3D keypoints) and
+// pixel_term in body/fit_2d.hpp (2D keypoints through calibrated cameras) share the problem,
+// the priors, the LM loop and the two stages.
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -96,20 +100,87 @@ struct fit_result {
 
 namespace detail {
 
-/// The least-squares problem over [beta (when free) | theta_f, t_f for each frame in `frames`].
-template <RealScalar Real>
+/// The robust loss on a weighted residual block e (e.g. sqrt(w c) (x - y)) with s = |e|^2:
+/// the residual is r = g e with g = sqrt(rho(s) / s), so |r|^2 = rho(s), and dr/de =
+/// g (I + q e e^T) with q = (s rho'(s) - rho(s)) / (s rho(s)) (see the file comment). Shared by
+/// every data term.
+struct robust_factors {
+  double g, q;
+};
+[[nodiscard]] inline robust_factors robust_scaling(robust_loss loss, double sigma, double s) noexcept {
+  const auto [rho, d] = evaluate_loss(loss, s, sigma);
+  return {s > 1e-300 ? std::sqrt(rho / s) : 1.0, s > 1e-300 ? (s * d - rho) / (s * rho) : 0.0};
+}
+
+/// What a data term says of one keypoint in one frame.
+enum class term_status { unobserved, observed, failed };
+
+/// The 3D data term: keypoint i of frame f observes model point x at y_fi (NaN = missing) with
+/// confidence c_fi; residual block sqrt(w_i c_fi) (x - y_fi) through the robust loss (3 rows).
+class point_term {
+ public:
+  point_term(const Eigen::Ref<const MatXRowMajor<double>>& observations, const MatXRowMajor<double>* confidence,
+             robust_loss loss, double loss_scale)
+      : y_(observations), c_(confidence), loss_(loss), scale_(loss_scale) {}
+
+  using point_derivative = Mat3<double>;  ///< d(residual)/d(point), rows() x 3
+  [[nodiscard]] index_t rows() const noexcept { return 3; }
+  [[nodiscard]] index_t frames() const noexcept { return y_.rows(); }
+
+  [[nodiscard]] bool observed(index_t f, const keypoint_binding& b) const {
+    return y_.row(f).segment<3>(3 * b.keypoint).allFinite() && (!c_ || (*c_)(f, b.keypoint) > 0);
+  }
+
+  /// Writes the 3 residuals of keypoint b at model point p into r (zeros when unobserved) and,
+  /// when dr_dp is given and the keypoint is observed, their derivative with respect to p (3 x 3).
+  term_status residual(index_t f, const keypoint_binding& b, const Vec3<double>& p, Eigen::Ref<VecX<double>> r,
+                       point_derivative* dr_dp) const {
+    if (!observed(f, b)) {
+      r.setZero();
+      return term_status::unobserved;
+    }
+    const Vec3<double> y = y_.row(f).segment<3>(3 * b.keypoint).transpose();
+    const double w = std::sqrt(b.weight * (c_ ? (*c_)(f, b.keypoint) : 1.0));
+    const Vec3<double> e = w * (p - y);
+    const auto [g, q] = robust_scaling(loss_, scale_, e.squaredNorm());
+    r = g * e;
+    if (dr_dp) *dr_dp = g * w * (Mat3<double>::Identity() + q * e * e.transpose());
+    return term_status::observed;
+  }
+
+  /// |x - y| in metres, NaN when unobserved.
+  [[nodiscard]] double distance(index_t f, const keypoint_binding& b, const Vec3<double>& p) const {
+    if (!observed(f, b)) return std::numeric_limits<double>::quiet_NaN();
+    return (p - y_.row(f).segment<3>(3 * b.keypoint).transpose()).norm();
+  }
+
+  /// 3D points of frame f (1 x 3N, NaN = missing) for the rigid initial alignment.
+  [[nodiscard]] MatXRowMajor<double> anchor_points(index_t f) const { return y_.row(f); }
+
+ private:
+  Eigen::Ref<const MatXRowMajor<double>> y_;
+  const MatXRowMajor<double>* c_;
+  robust_loss loss_;
+  double scale_;
+};
+
+/// The least-squares problem over [beta (when free) | theta_f, t_f for each frame in `frames`]:
+/// the data term's residual blocks for every binding, then the pose prior of each frame, then
+/// the shape prior. Term: point_term (3D keypoints) or pixel_term (body/fit_2d.hpp); the
+/// Jacobian of a block is the term's dr/dp times the body's dp/dparams (body/jacobians.hpp).
+template <RealScalar Real, class Term = point_term>
 class keypoint_fit_problem {
  public:
-  keypoint_fit_problem(const body_model<Real>& m, const std::vector<keypoint_binding>& bindings,
-                       const Eigen::Ref<const MatXRowMajor<double>>& observations, const MatXRowMajor<double>* confidence,
+  keypoint_fit_problem(const body_model<Real>& m, const std::vector<keypoint_binding>& bindings, const Term& term,
                        const fit_options& options, std::vector<index_t> frames, bool shape_free, VecX<double> beta)
-      : m_(m), b_(bindings), y_(observations), c_(confidence), o_(options), frames_(std::move(frames)),
+      : m_(m), b_(bindings), term_(term), o_(options), frames_(std::move(frames)),
         shape_free_(shape_free), beta_(std::move(beta)), ws_(m), jw_(m), layout_(m) {
     for (const auto& b : b_)
       if (!b.is_joint) vertex_ids_.push_back(b.index);
     vertex_pos_.resize(static_cast<index_t>(vertex_ids_.size()), 3);
     vertex_jac_.resize(3 * static_cast<index_t>(vertex_ids_.size()), layout_.size());
     joint_jac_.resize(3 * m.joints(), layout_.size());
+    dr_dp_.resize(term_.rows(), 3);
   }
 
   [[nodiscard]] index_t shape_columns() const noexcept { return shape_free_ ? m_.shape_parameters() : 0; }
@@ -118,12 +189,13 @@ class keypoint_fit_problem {
     return shape_columns() + static_cast<index_t>(frames_.size()) * frame_columns();
   }
   [[nodiscard]] index_t residuals() const noexcept {
-    return static_cast<index_t>(frames_.size()) * (3 * static_cast<index_t>(b_.size()) + 3 * (m_.joints() - 1)) +
+    return static_cast<index_t>(frames_.size()) *
+               (term_.rows() * static_cast<index_t>(b_.size()) + 3 * (m_.joints() - 1)) +
            shape_columns();
   }
 
   bool evaluate(const VecX<double>& x, VecX<double>& r, MatX<double>* J) const {
-    const index_t S = m_.shape_parameters(), K = m_.joints(), Sc = shape_columns();
+    const index_t S = m_.shape_parameters(), K = m_.joints(), Sc = shape_columns(), n = term_.rows();
     const VecX<double> beta = shape_free_ ? VecX<double>(x.head(S)) : beta_;
     shape_body(m_, beta, ws_);
     if (J) J->setZero();
@@ -142,31 +214,19 @@ class keypoint_fit_problem {
       }
       index_t vq = 0;
       for (const auto& b : b_) {
-        const Vec3<double> y = y_.row(f).segment<3>(3 * b.keypoint).transpose();
-        const double conf = c_ ? (*c_)(f, b.keypoint) : 1.0;
         const Vec3<double> p = b.is_joint ? Vec3<double>(ws_.posed_joints.row(b.index).transpose())
                                           : Vec3<double>(vertex_pos_.row(vq).transpose());
         const index_t jrow = b.is_joint ? 3 * b.index : 3 * vq;
         const auto& source = b.is_joint ? joint_jac_ : vertex_jac_;
         if (!b.is_joint) ++vq;
-        if (!y.allFinite() || !(conf > 0)) {
-          r.segment<3>(row).setZero();
-          row += 3;
-          continue;
+        const term_status st = term_.residual(f, b, p, r.segment(row, n), J ? &dr_dp_ : nullptr);
+        if (st == term_status::failed) return false;
+        if (J && st == term_status::observed) {
+          // Chain rule: d(residual)/d(params) = d(residual)/d(point) x d(point)/d(params).
+          if (Sc > 0) J->block(row, 0, n, S) = dr_dp_ * source.block(jrow, layout_.beta(), 3, S);
+          J->block(row, col, n, frame_columns()) = dr_dp_ * source.block(jrow, layout_.theta(), 3, frame_columns());
         }
-        const double w = std::sqrt(b.weight * conf);
-        const Vec3<double> e = w * (p - y);
-        const double s = e.squaredNorm();
-        const auto [rho, d] = evaluate_loss(o_.loss, s, o_.loss_scale);
-        const double g = s > 1e-300 ? std::sqrt(rho / s) : 1.0;
-        r.segment<3>(row) = g * e;
-        if (J) {
-          const double q = s > 1e-300 ? (s * d - rho) / (s * rho) : 0.0;
-          const Mat3<double> M = g * w * (Mat3<double>::Identity() + q * e * e.transpose());
-          if (Sc > 0) J->block(row, 0, 3, S) = M * source.block(jrow, layout_.beta(), 3, S);
-          J->block(row, col, 3, frame_columns()) = M * source.block(jrow, layout_.theta(), 3, frame_columns());
-        }
-        row += 3;
+        row += n;
       }
       const double sp = std::sqrt(o_.pose_prior);
       for (index_t k = 1; k < K; ++k) {
@@ -187,8 +247,7 @@ class keypoint_fit_problem {
  private:
   const body_model<Real>& m_;
   const std::vector<keypoint_binding>& b_;
-  Eigen::Ref<const MatXRowMajor<double>> y_;
-  const MatXRowMajor<double>* c_;
+  const Term& term_;
   const fit_options& o_;
   std::vector<index_t> frames_;
   bool shape_free_;
@@ -199,6 +258,7 @@ class keypoint_fit_problem {
   body_parameter_layout layout_;
   mutable RowsX3<double> vertex_pos_;
   mutable MatX<double> vertex_jac_, joint_jac_;
+  mutable typename Term::point_derivative dr_dp_;  ///< rows() x 3
 };
 
 /// Points of the bound keypoints on the model at (beta, zero pose, zero translation).
@@ -254,27 +314,29 @@ bool rigid_start(const body_model<Real>& m, const std::vector<keypoint_binding>&
 
 }  // namespace detail
 
-/// Fits beta, per-frame theta and translation to 3D keypoints. observations: frames x 3N
-/// (x, y, z of keypoint 0, then 1, ...; NaN = missing); confidence: frames x N or null.
+namespace detail {
+
+/// Validation shared by every fit: options against the model.
 template <RealScalar Real>
-[[nodiscard]] fit_result fit(const body_model<Real>& m, const std::vector<keypoint_binding>& bindings,
-                             const Eigen::Ref<const MatXRowMajor<double>>& observations,
-                             const MatXRowMajor<double>* confidence = nullptr, const fit_options& options = {}) {
-  const index_t F = observations.rows(), K = m.joints(), S = m.shape_parameters(), P = 3 * K + 3;
+void validate_fit_options(const body_model<Real>& m, const std::vector<keypoint_binding>& bindings,
+                          const fit_options& options) {
+  const index_t K = m.joints(), S = m.shape_parameters();
   MBK_EXPECTS(!bindings.empty(), "bindings", 0, "expected at least one keypoint bound to the model");
-  index_t N = 0;
-  for (const auto& b : bindings) N = std::max(N, b.keypoint + 1);
-  MBK_EXPECTS(observations.cols() % 3 == 0 && observations.cols() >= 3 * N, "observations columns",
-              observations.cols(), "expected 3 per keypoint");
-  if (confidence)
-    MBK_EXPECTS(confidence->rows() == F && confidence->cols() * 3 == observations.cols(), "confidence size",
-                confidence->rows(), "expected frames x keypoints");
   MBK_EXPECTS(options.initial_beta.size() == 0 || options.initial_beta.size() == S, "initial_beta size",
               options.initial_beta.size(), "expected 0 or the model's shape parameters");
   MBK_EXPECTS((options.theta_lower.size() == 0 || options.theta_lower.size() == 3 * K) &&
                   (options.theta_upper.size() == 0 || options.theta_upper.size() == 3 * K),
               "theta bounds size", options.theta_lower.size(), "expected 0 or 3 x joints");
-  const index_t keypoints = observations.cols() / 3;
+}
+
+/// The two-stage fit of the file comment over any data term (point_term, pixel_term): the LM
+/// loop, the priors, the frame selection, the starts and the report are the same for all.
+/// `keypoints` is the number of residual columns of the report.
+template <RealScalar Real, class Term>
+[[nodiscard]] fit_result fit_with_term(const body_model<Real>& m, const std::vector<keypoint_binding>& bindings,
+                                       const Term& term, index_t keypoints, const fit_options& options) {
+  validate_fit_options(m, bindings, options);
+  const index_t F = term.frames(), K = m.joints(), S = m.shape_parameters(), P = 3 * K + 3;
 
   fit_result res;
   res.beta = options.initial_beta.size() ? options.initial_beta : VecX<double>::Zero(S);
@@ -288,9 +350,7 @@ template <RealScalar Real>
   std::vector<index_t> observed(static_cast<std::size_t>(F), 0);
   std::vector<index_t> usable;
   for (index_t f = 0; f < F; ++f) {
-    for (const auto& b : bindings)
-      observed[static_cast<std::size_t>(f)] += observations.row(f).segment<3>(3 * b.keypoint).allFinite() &&
-                                               (!confidence || (*confidence)(f, b.keypoint) > 0);
+    for (const auto& b : bindings) observed[static_cast<std::size_t>(f)] += term.observed(f, b);
     if (observed[static_cast<std::size_t>(f)] >= std::max<index_t>(3, static_cast<index_t>(bindings.size()) / 2))
       usable.push_back(f);
   }
@@ -310,12 +370,13 @@ template <RealScalar Real>
     return bb;
   };
   const auto start_frame = [&](const VecX<double>& beta, index_t f, Eigen::Ref<VecX<double>> params) {
-    const RowsX3<double> rest = detail::rest_points(m, bindings, beta);
+    const RowsX3<double> rest = rest_points(m, bindings, beta);
     body_workspace<double> ws(m);
     body_parameters<double> p(m);
     p.beta = beta;
     forward_joints(m, p, ws);
-    return detail::rigid_start(m, bindings, rest, ws.posed_joints.row(0).transpose(), observations, f, params);
+    const MatXRowMajor<double> anchors = term.anchor_points(f);
+    return rigid_start(m, bindings, rest, ws.posed_joints.row(0).transpose(), anchors, 0, params);
   };
 
   optim::lm_workspace lws;
@@ -333,26 +394,40 @@ template <RealScalar Real>
         if (observed[static_cast<std::size_t>(usable[j])] > observed[static_cast<std::size_t>(best)]) best = usable[j];
       chosen.push_back(best);
     }
-    detail::keypoint_fit_problem<Real> problem(m, bindings, observations, confidence, options, chosen, true, res.beta);
-    VecX<double> x(problem.parameters());
-    x.head(S) = res.beta;
-    for (std::size_t i = 0; i < chosen.size(); ++i)
-      (void)start_frame(res.beta, chosen[i], x.segment(S + static_cast<index_t>(i) * P, P));
-    const auto bb = bounds_for(S, chosen.size());
-    res.shape_summary =
-        optim::levenberg_marquardt(problem, x, lws, options.lm, bb.lower.size() ? &bb : nullptr);
-    if (x.allFinite()) {
-      res.beta = x.head(S);
-      stage1_frames = chosen;
-      stage1_params = x.tail(x.size() - S);
+    // Frames without a rigid start (too few anchor points) leave stage 1.
+    std::vector<index_t> startable;
+    std::vector<VecX<double>> starts;
+    for (const index_t f : chosen) {
+      VecX<double> x0(P);
+      if (start_frame(res.beta, f, x0)) {
+        startable.push_back(f);
+        starts.push_back(std::move(x0));
+      }
+    }
+    if (!startable.empty()) {
+      keypoint_fit_problem<Real, Term> problem(m, bindings, term, options, startable, true, res.beta);
+      VecX<double> x(problem.parameters());
+      x.head(S) = res.beta;
+      for (std::size_t i = 0; i < startable.size(); ++i) x.segment(S + static_cast<index_t>(i) * P, P) = starts[i];
+      const auto bb = bounds_for(S, startable.size());
+      res.shape_summary = optim::levenberg_marquardt(problem, x, lws, options.lm, bb.lower.size() ? &bb : nullptr);
+      if (x.allFinite()) {
+        res.beta = x.head(S);
+        stage1_frames = startable;
+        stage1_params = x.tail(x.size() - S);
+      }
     }
   }
 
   // Stage 2: every usable frame, beta fixed, warm-started from the previous fitted frame.
   VecX<double> previous;
   bool all_ok = true, converged = true;
+  body_workspace<double> ws(m);
+  jacobian_workspace<double> jw(m);
+  RowsX3<double> pos(1, 3);
+  MatX<double> Jv(3, body_parameter_layout(m).size());
   for (const index_t f : usable) {
-    detail::keypoint_fit_problem<Real> problem(m, bindings, observations, confidence, options, {f}, false, res.beta);
+    keypoint_fit_problem<Real, Term> problem(m, bindings, term, options, {f}, false, res.beta);
     // Start from whichever is closest (lowest cost): this frame's stage-1 pose, the previous
     // frame's solution, or the rigid alignment of the neutral pose.
     std::vector<VecX<double>> starts;
@@ -361,10 +436,6 @@ template <RealScalar Real>
     if (previous.size() == P) starts.push_back(previous);
     VecX<double> x(P);
     if (start_frame(res.beta, f, x)) starts.push_back(x);
-    if (starts.empty()) {
-      all_ok = false;
-      continue;
-    }
     VecX<double> r(problem.residuals());
     double best = std::numeric_limits<double>::infinity();
     for (const auto& s0 : starts)
@@ -372,6 +443,10 @@ template <RealScalar Real>
         best = r.squaredNorm();
         x = s0;
       }
+    if (!std::isfinite(best)) {  // no start, or none the term can evaluate
+      all_ok = false;
+      continue;
+    }
     const auto bb = bounds_for(0, 1);
     const auto summary = optim::levenberg_marquardt(problem, x, lws, options.lm, bb.lower.size() ? &bb : nullptr);
     res.frame_status[static_cast<std::size_t>(f)] = summary.status;
@@ -387,35 +462,51 @@ template <RealScalar Real>
     res.thetas.row(f) = x.head(3 * K).transpose();
     res.translations.row(f) = x.tail<3>().transpose();
     previous = x;
-    // Residual distances (unweighted, metres).
-    body_workspace<double> ws(m);
+    // Residual distances (unweighted, in the term's unit).
     body_parameters<double> p(m);
     p.beta = res.beta;
     p.theta = x.head(3 * K);
     p.translation = x.tail<3>();
     forward_joints(m, p, ws);
     for (const auto& b : bindings) {
-      const Vec3<double> y = observations.row(f).segment<3>(3 * b.keypoint).transpose();
-      if (!y.allFinite()) continue;
+      if (!term.observed(f, b)) continue;
       Vec3<double> pt;
       if (b.is_joint) {
         pt = ws.posed_joints.row(b.index).transpose();
       } else {
-        jacobian_workspace<double> jw(m);
-        RowsX3<double> pos(1, 3);
-        MatX<double> Jv(3, body_parameter_layout(m).size());
         prepare_jacobians(m, p.theta, ws, jw);
         const index_t id[] = {b.index};
         vertices_jacobian(m, ws, jw, id, pos, Jv);
         pt = pos.row(0).transpose();
       }
-      res.residuals(f, b.keypoint) = (pt - y).norm();
+      res.residuals(f, b.keypoint) = term.distance(f, b, pt);
     }
   }
   res.status = !all_ok || usable.size() != static_cast<std::size_t>(F) ? fit_status::some_frames_failed
                : converged                                             ? fit_status::ok
                                                                        : fit_status::not_converged;
   return res;
+}
+
+}  // namespace detail
+
+/// Fits beta, per-frame theta and translation to 3D keypoints. observations: frames x 3N
+/// (x, y, z of keypoint 0, then 1, ...; NaN = missing); confidence: frames x N or null.
+/// residuals of the result: |x - y| in metres.
+template <RealScalar Real>
+[[nodiscard]] fit_result fit(const body_model<Real>& m, const std::vector<keypoint_binding>& bindings,
+                             const Eigen::Ref<const MatXRowMajor<double>>& observations,
+                             const MatXRowMajor<double>* confidence = nullptr, const fit_options& options = {}) {
+  MBK_EXPECTS(!bindings.empty(), "bindings", 0, "expected at least one keypoint bound to the model");
+  index_t N = 0;
+  for (const auto& b : bindings) N = std::max(N, b.keypoint + 1);
+  MBK_EXPECTS(observations.cols() % 3 == 0 && observations.cols() >= 3 * N, "observations columns",
+              observations.cols(), "expected 3 per keypoint");
+  if (confidence)
+    MBK_EXPECTS(confidence->rows() == observations.rows() && confidence->cols() * 3 == observations.cols(),
+                "confidence size", confidence->rows(), "expected frames x keypoints");
+  const detail::point_term term(observations, confidence, options.loss, options.loss_scale);
+  return detail::fit_with_term(m, bindings, term, observations.cols() / 3, options);
 }
 
 }  // namespace mbk::body

@@ -55,6 +55,16 @@ struct ba_camera {
   index_t offset = 0;       ///< of the active parameters in the reduced camera vector
 };
 
+/// The solver's parametrisation of a camera (no active parameters yet).
+[[nodiscard]] inline ba_camera to_ba_camera(const Camera& camera) {
+  ba_camera c;
+  c.R = camera.rotation();
+  c.t = camera.translation();
+  c.K = camera.intrinsics();
+  c.D = camera.distortion();
+  return c;
+}
+
 /// Pixel of X and, when Jc / Jp are given, its Jacobians with respect to the full camera parameters
 /// and to X. False when X is not in front of the camera.
 inline bool project_with_jacobians(const ba_camera& c, const Vec3<double>& X, Vec2<double>& u, camera_jacobian* Jc,
@@ -152,10 +162,7 @@ inline result<bundle_adjustment_report, bundle_adjustment_status> bundle_adjust(
   index_t camera_unknowns = 0;
   for (std::size_t j = 0; j < nc; ++j) {
     detail::ba_camera& c = cams[j];
-    c.R = cameras[j].rotation();
-    c.t = cameras[j].translation();
-    c.K = cameras[j].intrinsics();
-    c.D = cameras[j].distortion();
+    c = detail::to_ba_camera(cameras[j]);
     if (opt.refine_extrinsics && static_cast<index_t>(j) != opt.reference_camera)
       for (int p = 0; p < 6; ++p) c.active.push_back(p);
     if (opt.refine_intrinsics)
