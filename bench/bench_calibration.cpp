@@ -9,6 +9,8 @@
 // bench/peer_timing.hpp: the fair measure on a shared machine), images, views, fx, fy, cx, cy, rms.
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
