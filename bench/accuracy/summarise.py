@@ -68,5 +68,7 @@ for (task, noise), rs in sorted(runs.items()):
         cell(1000 * mean([r["marker_rmse_m"] for r in rs])),
         cell(mean([r["reprojection_error_px"] for r in rs])),
         cell(mean([r["excluded_cameras_percent"] for r in rs]))]) + " |")
+lines += ["", "What these numbers mean and where the error comes from (hand-written, not generated): "
+          "[accuracy_diagnostics.md](accuracy_diagnostics.md)."]
 with open(out_md, "w") as f:
     f.write("\n".join(lines) + "\n")
