@@ -124,6 +124,12 @@ if(MBK_HAVE_OPENCV)
   # mbk::opencv reads image folders (io::natural_less orders them), hence the io dependency.
   mbk_add_component(opencv HEADERS ${MBK_opencv_HEADERS}
     DEPENDS mbk::core mbk::io opencv_core opencv_imgproc opencv_calib3d opencv_imgcodecs opencv_videoio)
+  # ChArUco boards need the contrib aruco module (Debian: libopencv-contrib-dev); without it
+  # mbk/opencv/charuco_detection.hpp compiles and reports charuco_status::aruco_unavailable.
+  if(TARGET opencv_aruco)
+    target_link_libraries(mbk_opencv INTERFACE opencv_aruco)
+    message(STATUS "mbk: OpenCV aruco module found, ChArUco boards enabled")
+  endif()
 endif()
 if(MBK_HAVE_CERES)
   mbk_add_component(ceres HEADERS ${MBK_ceres_HEADERS} DEPENDS mbk::core Ceres::ceres)

@@ -16,7 +16,7 @@ packages=(
   libeigen3-dev libxtensor-dev
   nlohmann-json3-dev libtomlplusplus-dev libpugixml-dev zlib1g-dev libstb-dev
   catch2 libbenchmark-dev
-  libopencv-dev libceres-dev
+  libopencv-dev libopencv-contrib-dev libceres-dev  # contrib: aruco (ChArUco boards)
   python3 python3-numpy python3-scipy python3-h5py
   chromium  # the report test renders report.html headless (skipped when absent)
 )

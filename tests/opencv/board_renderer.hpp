@@ -28,6 +28,42 @@ struct board_shot {
   cv::Mat image;
 };
 
+/// Image of a planar texture at pose (rvec, tvec) board -> camera through `cam`'s intrinsics and
+/// distortion (its own pose is ignored); `texel(a, b)` gives the texture coordinates (OpenCV
+/// pixel-centre convention) of board point (a, b, 0) in metres.
+template <class TexelOf>
+[[nodiscard]] cv::Mat render_plane(const cv::Mat& texture, TexelOf texel, const Camera& cam, const Eigen::Vector3d& rvec,
+                                   const Eigen::Vector3d& tvec, std::mt19937& rng, double blur_sigma, double noise) {
+  const int W = static_cast<int>(cam.image_size().x()), H = static_cast<int>(cam.image_size().y());
+  const Eigen::Matrix3d R = rodrigues_to_matrix<double>(rvec);
+  Eigen::Matrix3d Hb;  // board (a, b, 1) -> undistorted pixel
+  Hb.col(0) = R.col(0);
+  Hb.col(1) = R.col(1);
+  Hb.col(2) = tvec;
+  const Eigen::Matrix3d Hinv = (cam.camera_matrix() * Hb).inverse();
+  cv::Mat map(H, W, CV_32FC2);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const Eigen::Vector2d u = cam.undistort_pixel({double(x), double(y)});
+      const Eigen::Vector3d p = Hinv * Eigen::Vector3d(u.x(), u.y(), 1.0);
+      const Eigen::Vector2d t = texel(p.x() / p.z(), p.y() / p.z());
+      map.at<cv::Vec2f>(y, x) = cv::Vec2f(static_cast<float>(t.x()), static_cast<float>(t.y()));
+    }
+  cv::Mat img;
+  cv::remap(texture, img, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(128));
+  if (blur_sigma > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), blur_sigma);
+  if (noise > 0) {
+    cv::Mat n(img.size(), CV_16S);
+    cv::theRNG().state = rng();
+    cv::randn(n, 0, noise);
+    cv::Mat sum;
+    img.convertTo(sum, CV_16S);
+    sum += n;
+    sum.convertTo(img, CV_8U);
+  }
+  return img;
+}
+
 class board_renderer {
  public:
   board_renderer(const calibration::chessboard& b, int texels_per_square = 16) : board_(b), tps_(texels_per_square) {
@@ -50,34 +86,7 @@ class board_renderer {
   /// distortion (its own pose is ignored).
   [[nodiscard]] cv::Mat render(const Camera& cam, const Eigen::Vector3d& rvec, const Eigen::Vector3d& tvec,
                                std::mt19937& rng, double blur_sigma = 0.6, double noise = 2.0) const {
-    const int W = static_cast<int>(cam.image_size().x()), H = static_cast<int>(cam.image_size().y());
-    const Eigen::Matrix3d R = rodrigues_to_matrix<double>(rvec);
-    Eigen::Matrix3d Hb;  // board (a, b, 1) -> undistorted pixel
-    Hb.col(0) = R.col(0);
-    Hb.col(1) = R.col(1);
-    Hb.col(2) = tvec;
-    const Eigen::Matrix3d Hinv = (cam.camera_matrix() * Hb).inverse();
-    cv::Mat map(H, W, CV_32FC2);
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
-        const Eigen::Vector2d u = cam.undistort_pixel({double(x), double(y)});
-        const Eigen::Vector3d p = Hinv * Eigen::Vector3d(u.x(), u.y(), 1.0);
-        const Eigen::Vector2d t = texel(p.x() / p.z(), p.y() / p.z());
-        map.at<cv::Vec2f>(y, x) = cv::Vec2f(static_cast<float>(t.x()), static_cast<float>(t.y()));
-      }
-    cv::Mat img;
-    cv::remap(texture_, img, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(128));
-    if (blur_sigma > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), blur_sigma);
-    if (noise > 0) {
-      cv::Mat n(img.size(), CV_16S);
-      cv::theRNG().state = rng();
-      cv::randn(n, 0, noise);
-      cv::Mat sum;
-      img.convertTo(sum, CV_16S);
-      sum += n;
-      sum.convertTo(img, CV_8U);
-    }
-    return img;
+    return render_plane(texture_, [this](double a, double b) { return texel(a, b); }, cam, rvec, tvec, rng, blur_sigma, noise);
   }
 
   /// A random pose of the board in front of `cam`, tilted up to `max_tilt` radians, with the whole

@@ -13,6 +13,10 @@
 // Per-view RMS is sqrt(sum_i |q_i - proj(P_i)|^2 / n) over the n corners of the view, and the
 // overall RMS the same over all corners of the kept views: the figures cv::calibrateCamera
 // reports.
+//
+// Views. A checkerboard view (board_view) has every corner of the board; a point_view has its own
+// planar object points (z = 0), e.g. the corners of a partly visible ChArUco board
+// (charuco_detection.hpp). Both go through the same calibration and rejection.
 
 #include <Eigen/Core>
 #include <opencv2/calib3d.hpp>
@@ -36,6 +40,13 @@ namespace mbk::opencv {
 struct board_view {
   std::string name;        ///< e.g. the image file name, used in reports
   RowsX2<double> corners;  ///< board.corners() pixels, row by row
+};
+
+/// Points of one planar target (board frame, z = 0) seen in one image: the corners it shows.
+struct point_view {
+  std::string name;        ///< e.g. the image file name, used in reports
+  RowsX3<double> object;   ///< board-frame metres, z = 0
+  RowsX2<double> pixels;   ///< one row per object point
 };
 
 struct intrinsics_options {
@@ -85,25 +96,25 @@ namespace detail {
 }
 }  // namespace detail
 
-/// Calibrates one camera from the board views of images of `image_size` (width, height) pixels.
-/// Throws mbk::invalid_argument when a view does not have board.corners() corners or options are
-/// out of range; data-dependent failures are a status.
+/// Calibrates one camera from planar point views of images of `image_size` (width, height)
+/// pixels. Throws mbk::invalid_argument when a view has fewer than 4 points, object and pixel
+/// rows differ, or options are out of range; data-dependent failures are a status.
 [[nodiscard]] inline result<intrinsics_calibration, intrinsics_status> calibrate_intrinsics(
-    std::span<const board_view> views, const calibration::chessboard& board, cv::Size image_size, std::string camera_name,
-    const intrinsics_options& opt = {}) {
-  board.validate();
+    std::span<const point_view> views, cv::Size image_size, std::string camera_name, const intrinsics_options& opt = {}) {
   MBK_EXPECTS(opt.distortion_coefficients == 4 || opt.distortion_coefficients == 5, "distortion_coefficients",
               opt.distortion_coefficients, "expected 4 (k1 k2 p1 p2) or 5 (k1 k2 p1 p2 k3)");
   MBK_EXPECTS(image_size.width > 0 && image_size.height > 0, "image_size",
               std::to_string(image_size.width) + "x" + std::to_string(image_size.height), "expected positive dimensions");
   MBK_EXPECTS(opt.min_views >= 1, "min_views", opt.min_views, "expected >= 1");
-  for (const board_view& v : views)
-    MBK_EXPECTS(v.corners.rows() == board.corners(), "corners of view " + v.name, v.corners.rows(),
-                "expected " + std::to_string(board.corners()) + " corners");
+  for (const point_view& v : views) {
+    MBK_EXPECTS(v.object.rows() == v.pixels.rows(), "pixels of view " + v.name, v.pixels.rows(),
+                "expected one per object point (" + std::to_string(v.object.rows()) + ")");
+    MBK_EXPECTS(v.object.rows() >= 4, "points of view " + v.name, v.object.rows(), "expected at least 4");
+  }
 
   result<intrinsics_calibration, intrinsics_status> out;
   auto& cal = out.value;
-  for (const board_view& v : views) cal.views.push_back({v.name, std::numeric_limits<double>::quiet_NaN(), false, {}, {}});
+  for (const point_view& v : views) cal.views.push_back({v.name, std::numeric_limits<double>::quiet_NaN(), false, {}, {}});
   cal.camera = Camera(std::move(camera_name), Vec2<double>(image_size.width, image_size.height),
                       {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
                        std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), 0.0},
@@ -115,7 +126,6 @@ namespace detail {
   if (opt.zero_tangent) flags |= cv::CALIB_ZERO_TANGENT_DIST;
   if (opt.fix_principal_point) flags |= cv::CALIB_FIX_PRINCIPAL_POINT;
 
-  const std::vector<cv::Point3f> object = to_cv_points(board.object_points());
   std::vector<std::size_t> active(views.size());
   for (std::size_t i = 0; i < active.size(); ++i) active[i] = i;
 
@@ -124,10 +134,14 @@ namespace detail {
       out.status = intrinsics_status::too_few_views;
       return out;
     }
-    std::vector<std::vector<cv::Point3f>> obj(active.size(), object);
+    std::vector<std::vector<cv::Point3f>> obj;
     std::vector<std::vector<cv::Point2f>> img;
+    obj.reserve(active.size());
     img.reserve(active.size());
-    for (std::size_t i : active) img.push_back(to_cv_points(views[i].corners));
+    for (std::size_t i : active) {
+      obj.push_back(to_cv_points(views[i].object));
+      img.push_back(to_cv_points(views[i].pixels));
+    }
     cv::Mat K = cv::Mat::eye(3, 3, CV_64F), D = cv::Mat::zeros(1, 5, CV_64F), std_int, std_ext, per_view;
     std::vector<cv::Mat> rvecs, tvecs;
     double rms = 0;
@@ -172,6 +186,23 @@ namespace detail {
     }
     return out;
   }
+}
+
+/// Calibrates one camera from complete checkerboard views (every corner of `board`, row by row).
+/// Throws mbk::invalid_argument when a view does not have board.corners() corners or options are
+/// out of range; data-dependent failures are a status.
+[[nodiscard]] inline result<intrinsics_calibration, intrinsics_status> calibrate_intrinsics(
+    std::span<const board_view> views, const calibration::chessboard& board, cv::Size image_size, std::string camera_name,
+    const intrinsics_options& opt = {}) {
+  board.validate();
+  for (const board_view& v : views)
+    MBK_EXPECTS(v.corners.rows() == board.corners(), "corners of view " + v.name, v.corners.rows(),
+                "expected " + std::to_string(board.corners()) + " corners");
+  const RowsX3<double> object = board.object_points();
+  std::vector<point_view> points;
+  points.reserve(views.size());
+  for (const board_view& v : views) points.push_back({v.name, object, v.corners});
+  return calibrate_intrinsics(std::span<const point_view>(points), image_size, std::move(camera_name), opt);
 }
 
 }  // namespace mbk::opencv
