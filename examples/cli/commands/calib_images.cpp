@@ -16,6 +16,7 @@
 #include "calib_images.hpp"
 #include "command.hpp"
 #include "progress.hpp"
+#include "mbk/calibration/charuco.hpp"
 #include "mbk/calibration/chessboard.hpp"
 #include "mbk/io/calibration.hpp"
 #include "mbk/io/camera_matching.hpp"
@@ -23,6 +24,7 @@
 #include "mbk/io/scene_points.hpp"
 
 #if MBK_HAVE_OPENCV
+#include "mbk/opencv/charuco_detection.hpp"
 #include "mbk/opencv/chessboard_detection.hpp"
 #include "mbk/opencv/extrinsics.hpp"
 #include "mbk/opencv/image_source.hpp"
@@ -59,6 +61,35 @@ mbk::calibration::chessboard parse_board(const std::string& text, double square)
   if (square >= 1.0)
     std::cerr << "warning: --square " << square << " m is a very large square; the unit is metres (60 mm = 0.06)\n";
   return {*cols, *rows, square};
+}
+
+/// The board of calib intrinsics: a checkerboard, or a ChArUco board ("charuco:COLSxROWS"
+/// squares, with --marker and --dictionary).
+struct board_spec {
+  std::optional<mbk::calibration::chessboard> chessboard;
+  std::optional<mbk::calibration::charuco_board> charuco;
+};
+
+board_spec parse_board_spec(const std::string& text, double square, double marker, const std::string& dictionary) {
+  board_spec b;
+  if (!text.starts_with("charuco:")) {
+    if (marker != 0) throw usage_error("--marker: only for a ChArUco board (--board charuco:COLSxROWS)");
+    b.chessboard = parse_board(text, square);
+    return b;
+  }
+  // COLSxROWS squares parse as inner corners COLS x ROWS, each >= 2; a ChArUco board needs >= 3.
+  const auto squares = parse_board(text.substr(8), square);
+  if (squares.cols < 3 || squares.rows < 3)
+    throw usage_error("--board: expected charuco:COLSxROWS squares, each >= 3 (e.g. charuco:7x5), got '" + text + "'");
+  if (!(marker > 0) || !(marker < square))
+    throw usage_error("--marker: expected the marker side in metres, below the square side (--square)");
+  b.charuco = mbk::calibration::charuco_board{squares.cols, squares.rows, square, marker, dictionary};
+  try {
+    b.charuco->validate();
+  } catch (const mbk::invalid_argument& e) {
+    throw usage_error(std::string("--board/--dictionary: ") + e.what());
+  }
+  return b;
 }
 
 void check_output_name(const std::string& out) {
@@ -119,21 +150,28 @@ const char* detector_name(mbk::opencv::corner_detector d) {
 }
 
 /// Detects the board in every image of the source and calibrates the camera; prints the report.
-mbk::Camera calibrate_source(const camera_source& src, const mbk::calibration::chessboard& board, double every,
+mbk::Camera calibrate_source(const camera_source& src, const board_spec& board, double every,
                              const mbk::opencv::detection_options& det, const mbk::opencv::intrinsics_options& opt) {
-  std::vector<mbk::opencv::board_view> views;
+  std::vector<mbk::opencv::point_view> views;
   std::vector<std::string> names;      // every image, in input order
   std::vector<std::string> detectors;  // per image: the detector that found the board, or empty
+  const mbk::RowsX3<double> chess_points = board.chessboard ? board.chessboard->object_points() : mbk::RowsX3<double>();
   cv::Size size(0, 0);
   const auto take = [&](const cv::Mat& img, const std::string& name) {
     if (size.width == 0) size = img.size();
     if (img.size() != size)
       throw std::runtime_error(name + ": image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
                                " but the camera's first image is " + std::to_string(size.width) + "x" + std::to_string(size.height));
-    const auto d = mbk::opencv::detect_chessboard(img, board, det);
     names.push_back(name);
+    if (board.charuco) {
+      const auto d = mbk::opencv::detect_charuco(img, *board.charuco);
+      detectors.emplace_back(d.ok() ? "charuco " + std::to_string(d.value.ids.size()) : "");
+      if (d.ok()) views.push_back({name, d.value.object_points, d.value.corners});
+      return;
+    }
+    const auto d = mbk::opencv::detect_chessboard(img, *board.chessboard, det);
     detectors.emplace_back(d.ok() ? detector_name(d.value.detector) : "");
-    if (d.ok()) views.push_back({name, d.value.corners});
+    if (d.ok()) views.push_back({name, chess_points, d.value.corners});
   };
   if (!src.video.empty()) {
     mbk::cli::progress_bar bar(src.name + " (video)", 100);
@@ -149,7 +187,7 @@ mbk::Camera calibrate_source(const camera_source& src, const mbk::calibration::c
       bar.update(static_cast<long>(i + 1));
     }
   }
-  const auto cal = mbk::opencv::calibrate_intrinsics(views, board, size, src.name, opt);
+  const auto cal = mbk::opencv::calibrate_intrinsics(std::span<const mbk::opencv::point_view>(views), size, src.name, opt);
   std::printf("camera %s: %zu images, board found in %zu\n", src.name.c_str(), names.size(), views.size());
   std::printf("  %-28s %-13s %9s\n", "image", "detector", "RMS [px]");
   for (std::size_t i = 0, v = 0; i < names.size(); ++i) {
@@ -181,22 +219,30 @@ mbk::Camera calibrate_source(const camera_source& src, const mbk::calibration::c
 #endif  // MBK_HAVE_OPENCV
 
 int calib_intrinsics(mbk::cli::arguments args) {
-  std::string images, out, board_text, camera_name, pattern;
+  std::string images, out, board_text, camera_name, pattern, dictionary = "DICT_4X4_50";
   std::vector<std::string> videos;
-  double square = 0, every = 1.0, max_view_rms = 1.0, outlier_factor = 3.0;
+  double square = 0, marker = 0, every = 1.0, max_view_rms = 1.0, outlier_factor = 3.0;
   int dist = 5, subpix_window = 0, min_views = 3;
   bool fix_aspect = false, zero_tangent = false, fix_pp = false, keep_outliers = false, update = false;
   mbk::cli::arg_parser p(
-      "calib intrinsics (--images DIR | --video FILE) --board COLSxROWS --square METRES --out C.toml [options]",
+      "calib intrinsics (--images DIR | --video FILE) --board COLSxROWS --square METRES --out C.toml [options]\n"
+      "       calib intrinsics (--images DIR | --video FILE) --board charuco:COLSxROWS --square METRES --marker METRES\n"
+      "                        [--dictionary DICT_4X4_50] --out C.toml [options]",
       describe("Calibrate camera intrinsics (focal lengths, principal point, distortion k1 k2 p1 p2 [k3]) from\n"
                "photographs or a video of a checkerboard (cv::calibrateCamera). DIR holds one camera's images,\n"
                "or one sub-folder per camera (Pose2Sim's intrinsics/int_cam01_img/ layout: camera cam01).\n"
                "Views whose RMS error exceeds both --max-view-rms and --outlier-factor x the median are\n"
-               "rejected one at a time and reported. Output: .toml (Pose2Sim) or .yml (OpenCV), identity poses."));
+               "rejected one at a time and reported. Output: .toml (Pose2Sim) or .yml (OpenCV), identity poses.\n"
+               "A ChArUco board (--board charuco:COLSxROWS, counted in squares, with ArUco markers of side --marker\n"
+               "from --dictionary) identifies its corners, so partly hidden boards still count; it needs OpenCV's\n"
+               "contrib aruco module (pre-4.7 API; Debian: libopencv-contrib-dev)."));
   p.option("images", "DIR", "folder of images, or of per-camera image folders", &images);
   p.option("video", "FILE", "video of the board (repeat for several cameras)", &videos);
-  p.option("board", "COLSxROWS", "inner corners of the board, e.g. 9x6", &board_text);
+  p.option("board", "COLSxROWS", "inner corners of the board, e.g. 9x6; or charuco:COLSxROWS squares, e.g. charuco:7x5",
+           &board_text);
   p.option("square", "METRES", "side of a square in metres (60 mm = 0.06)", &square);
+  p.option("marker", "METRES", "ChArUco: side of a marker in metres (below --square)", &marker);
+  p.option("dictionary", "NAME", "ChArUco: ArUco dictionary (default DICT_4X4_50; OpenCV's DICT_* names)", &dictionary);
   p.option("out", "FILE", "output calibration (.toml, .yml)", &out);
   p.option("camera-name", "NAME", "name of the camera (one camera only; default: folder or video name)", &camera_name);
   p.option("pattern", "GLOB", "only images whose file name matches, e.g. 'left*.jpg'", &pattern);
@@ -215,7 +261,7 @@ int calib_intrinsics(mbk::cli::arguments args) {
   if (images.empty() == videos.empty()) throw usage_error("give either --images DIR or --video FILE");
   if (out.empty()) throw usage_error("missing --out FILE");
   check_output_name(out);
-  [[maybe_unused]] const mbk::calibration::chessboard board = parse_board(board_text, square);
+  [[maybe_unused]] const board_spec board = parse_board_spec(board_text, square, marker, dictionary);
   if (dist != 4 && dist != 5) throw usage_error("--dist: expected 4 or 5");
   if (!(every > 0)) throw usage_error("--every: expected a positive number of seconds");
   if (!(max_view_rms >= 0) || !(outlier_factor >= 1)) throw usage_error("--max-view-rms >= 0 and --outlier-factor >= 1 expected");
@@ -225,6 +271,8 @@ int calib_intrinsics(mbk::cli::arguments args) {
   (void)fix_aspect, (void)zero_tangent, (void)fix_pp, (void)keep_outliers, (void)update;
   throw std::runtime_error(no_opencv_message);
 #else
+  if (board.charuco && !mbk::opencv::charuco_available)
+    throw std::runtime_error(mbk::opencv::describe(mbk::opencv::charuco_status::aruco_unavailable));
   std::vector<camera_source> sources;
   if (!images.empty()) {
     auto direct = images_matching(images, pattern);
