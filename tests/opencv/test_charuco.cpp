@@ -149,7 +149,7 @@ TEST_CASE("calibrate_intrinsics from partial ChArUco views recovers the camera t
   CHECK(cal.value.kept_views() == 14);
 }
 
-TEST_CASE("ChArUco detection statuses: no board, empty image, too few corners; unknown dictionary throws",
+TEST_CASE("ChArUco detection statuses: no board, empty image, too few corners, and an unknown dictionary throws",
           "[opencv][charuco][errors]") {
   const cv::Mat blank(480, 640, CV_8U, cv::Scalar(200));
   CHECK(opencv::detect_charuco(blank, board75).status == opencv::charuco_status::no_markers);
