@@ -146,29 +146,32 @@ chessboard_run detect_all(const std::vector<cv::Mat>& images, const std::vector<
   return run;
 }
 
-void BM_DetectChessboard(benchmark::State& state) {
+/// OpenCV's left sample images (paths and grey images); false (and the benchmark skipped) when
+/// ../shared/data/opencv-chessboard is absent.
+bool load_left_images(benchmark::State& state, std::vector<std::filesystem::path>& paths, std::vector<cv::Mat>& images) {
   const auto dir = std::filesystem::path(MBK_SHARED_DATA_DIR) / "opencv-chessboard";
   if (!std::filesystem::exists(dir)) {
     state.SkipWithError("../shared/data/opencv-chessboard is absent");
-    return;
+    return false;
   }
-  const auto paths = left_images(dir);
-  std::vector<cv::Mat> images;
+  paths = left_images(dir);
   for (const auto& p : paths) images.push_back(opencv::read_grey_image(p));
+  return true;
+}
+
+void BM_DetectChessboard(benchmark::State& state) {
+  std::vector<std::filesystem::path> paths;
+  std::vector<cv::Mat> images;
+  if (!load_left_images(state, paths, images)) return;
   for (auto _ : state) benchmark::DoNotOptimize(detect_all(images, paths));
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(images.size()));  // images/s
 }
 BENCHMARK(BM_DetectChessboard)->Unit(benchmark::kMillisecond);
 
 void BM_CalibrateIntrinsics(benchmark::State& state) {
-  const auto dir = std::filesystem::path(MBK_SHARED_DATA_DIR) / "opencv-chessboard";
-  if (!std::filesystem::exists(dir)) {
-    state.SkipWithError("../shared/data/opencv-chessboard is absent");
-    return;
-  }
-  const auto paths = left_images(dir);
+  std::vector<std::filesystem::path> paths;
   std::vector<cv::Mat> images;
-  for (const auto& p : paths) images.push_back(opencv::read_grey_image(p));
+  if (!load_left_images(state, paths, images)) return;
   const chessboard_run run = detect_all(images, paths);
   for (auto _ : state)
     benchmark::DoNotOptimize(opencv::calibrate_intrinsics(run.views, opencv_sample_board, run.size, "left"));
