@@ -13,7 +13,7 @@
 #include <random>
 #include <tuple>
 
-#include "board_renderer.hpp"
+#include "support/board_renderer.hpp"
 #include "mbk/opencv/chessboard_detection.hpp"
 #include "mbk/opencv/extrinsics.hpp"
 #include "mbk/opencv/image_source.hpp"

@@ -7,6 +7,7 @@
 
 #include <random>
 #include <set>
+#include <vector>
 
 #include "mbk/calibration/charuco.hpp"
 #include "mbk/opencv/charuco_detection.hpp"
@@ -14,7 +15,7 @@
 #include "support/random.hpp"
 
 #if MBK_HAVE_CHARUCO
-#include "charuco_renderer.hpp"
+#include "support/charuco_renderer.hpp"
 #endif
 
 using namespace mbk;
@@ -34,6 +35,17 @@ TEST_CASE("ChArUco board geometry and dictionary names", "[opencv][charuco]") {
   CHECK(board75.corner_point(7).isApprox(Eigen::Vector3d(0.08, 0.08, 0)));
   CHECK(board75.corner_point(23).isApprox(Eigen::Vector3d(0.24, 0.16, 0)));
   CHECK_THROWS_AS(board75.corner_point(24), mbk::invalid_argument);
+  // On the ground: the world frame of the inner checkerboard (origin on corner 0), for any ids.
+  const std::vector<int> ids{0, 1, 7, 23, 5};
+  const auto Wz = board75.world_points(ids, calibration::up_axis::z);
+  CHECK(Wz.row(0).isZero());
+  CHECK(Wz.row(2).isApprox(Eigen::RowVector3d(0.04, -0.04, 0)));  // Z up: board Y becomes -Y
+  for (const auto up : {calibration::up_axis::z, calibration::up_axis::y}) {
+    const auto W = board75.world_points(ids, up);
+    const auto C = board75.inner_chessboard().world_points(up);
+    for (std::size_t k = 0; k < ids.size(); ++k) CHECK(W.row(index_t(k)).isApprox(C.row(ids[k])));
+  }
+  CHECK(board75.world_points(std::vector<int>{}, calibration::up_axis::y).rows() == 0);
   CHECK(calibration::aruco_dictionary_id("DICT_4X4_50") == 0);
   CHECK(calibration::aruco_dictionary_id("DICT_6X6_250") == 10);
   CHECK(calibration::aruco_dictionary_id("DICT_APRILTAG_36h11") == 20);

@@ -63,8 +63,8 @@ mbk::calibration::chessboard parse_board(const std::string& text, double square)
   return {*cols, *rows, square};
 }
 
-/// The board of calib intrinsics: a checkerboard, or a ChArUco board ("charuco:COLSxROWS"
-/// squares, with --marker and --dictionary).
+/// The board of calib intrinsics / extrinsics: a checkerboard, or a ChArUco board
+/// ("charuco:COLSxROWS" squares, with --marker and --dictionary, default DICT_4X4_50).
 struct board_spec {
   std::optional<mbk::calibration::chessboard> chessboard;
   std::optional<mbk::calibration::charuco_board> charuco;
@@ -74,6 +74,7 @@ board_spec parse_board_spec(const std::string& text, double square, double marke
   board_spec b;
   if (!text.starts_with("charuco:")) {
     if (marker != 0) throw usage_error("--marker: only for a ChArUco board (--board charuco:COLSxROWS)");
+    if (!dictionary.empty()) throw usage_error("--dictionary: only for a ChArUco board (--board charuco:COLSxROWS)");
     b.chessboard = parse_board(text, square);
     return b;
   }
@@ -83,7 +84,8 @@ board_spec parse_board_spec(const std::string& text, double square, double marke
     throw usage_error("--board: expected charuco:COLSxROWS squares, each >= 3 (e.g. charuco:7x5), got '" + text + "'");
   if (!(marker > 0) || !(marker < square))
     throw usage_error("--marker: expected the marker side in metres, below the square side (--square)");
-  b.charuco = mbk::calibration::charuco_board{squares.cols, squares.rows, square, marker, dictionary};
+  b.charuco = mbk::calibration::charuco_board{squares.cols, squares.rows, square, marker,
+                                              dictionary.empty() ? "DICT_4X4_50" : dictionary};
   try {
     b.charuco->validate();
   } catch (const mbk::invalid_argument& e) {
@@ -136,6 +138,10 @@ struct camera_source {
   std::string name;
   std::vector<fs::path> images;
   fs::path video;
+  /// For messages: the video, or the images' folder.
+  [[nodiscard]] std::string location() const {
+    return !video.empty() ? video.string() : images.empty() ? std::string() : images.front().parent_path().string();
+  }
 };
 
 std::vector<fs::path> images_matching(const fs::path& dir, const std::string& pattern) {
@@ -201,7 +207,8 @@ mbk::Camera calibrate_source(const camera_source& src, const board_spec& board, 
   switch (cal.status) {
     case mbk::opencv::intrinsics_status::ok: break;
     case mbk::opencv::intrinsics_status::too_few_views:
-      throw std::runtime_error("camera " + src.name + ": the board was found in " + std::to_string(views.size()) +
+      throw std::runtime_error("camera " + src.name + " (" + src.location() + "): the board was found in " +
+                               std::to_string(views.size()) + " of " + std::to_string(names.size()) +
                                " images (after outlier rejection: " + std::to_string(cal.value.kept_views()) +
                                "), at least " + std::to_string(opt.min_views) + " are needed");
     case mbk::opencv::intrinsics_status::solver_failed:
@@ -219,7 +226,7 @@ mbk::Camera calibrate_source(const camera_source& src, const board_spec& board, 
 #endif  // MBK_HAVE_OPENCV
 
 int calib_intrinsics(mbk::cli::arguments args) {
-  std::string images, out, board_text, camera_name, pattern, dictionary = "DICT_4X4_50";
+  std::string images, out, board_text, camera_name, pattern, dictionary;
   std::vector<std::string> videos;
   double square = 0, marker = 0, every = 1.0, max_view_rms = 1.0, outlier_factor = 3.0;
   int dist = 5, subpix_window = 0, min_views = 3;
@@ -330,21 +337,28 @@ int calib_intrinsics(mbk::cli::arguments args) {
 }
 
 int calib_extrinsics(mbk::cli::arguments args) {
-  std::string intrinsics, out, images, board_text, points, up = "z";
-  double square = 0;
+  std::string intrinsics, out, images, board_text, points, up = "z", dictionary;
+  double square = 0, marker = 0;
   mbk::cli::arg_parser p(
-      "calib extrinsics --intrinsics C.toml --out C.toml (--images DIR --board COLSxROWS --square METRES | --points FILE)",
+      "calib extrinsics --intrinsics C.toml --out C.toml (--images DIR --board COLSxROWS --square METRES | --points FILE)\n"
+      "       calib extrinsics --intrinsics C.toml --out C.toml --images DIR --board charuco:COLSxROWS --square METRES\n"
+      "                        --marker METRES [--dictionary DICT_4X4_50]",
       describe("Calibrate camera poses (R, t world -> camera) from a checkerboard lying on the ground seen by every\n"
-               "camera (world frame on the board: origin at its first corner, X along a row, Z or Y up), or from\n"
-               "scene points of known coordinates located in each image (--points: lines 'camera X Y Z u v').\n"
+               "camera (world frame on the board: origin at its first inner corner, X along a row, Z or Y up), or\n"
+               "from scene points of known coordinates located in each image (--points: lines 'camera X Y Z u v').\n"
                "DIR holds one image per camera (or one sub-folder per camera), matched to the cameras by name.\n"
                "The board's inner corner counts should be one odd, one even (e.g. 4x7), so that every camera\n"
-               "puts the origin at the same corner."));
+               "puts the origin at the same corner. A ChArUco board (--board charuco:COLSxROWS squares, markers\n"
+               "of side --marker from --dictionary) names its corners, so the origin (its first inner corner, id 0)\n"
+               "is the same for every camera and a camera may see only part of the board."));
   p.option("intrinsics", "FILE", "calibration with the cameras' intrinsics (.toml, .yml, .qca.txt)", &intrinsics);
   p.option("out", "FILE", "output calibration (.toml, .yml)", &out);
   p.option("images", "DIR", "one image (or image folder) per camera, showing the board on the ground", &images);
-  p.option("board", "COLSxROWS", "inner corners of the board, e.g. 4x7", &board_text);
+  p.option("board", "COLSxROWS", "inner corners of the board, e.g. 4x7; or charuco:COLSxROWS squares, e.g. charuco:5x8",
+           &board_text);
   p.option("square", "METRES", "side of a square in metres", &square);
+  p.option("marker", "METRES", "ChArUco: side of a marker in metres (below --square)", &marker);
+  p.option("dictionary", "NAME", "ChArUco: ArUco dictionary (default DICT_4X4_50; OpenCV's DICT_* names)", &dictionary);
   p.choice("up", {"z", "y"}, "world axis pointing up from the board (default z)", &up);
   p.option("points", "FILE", "scene points: 'camera X Y Z u v' per line (metres, pixels)", &points);
   if (!p.parse(args)) return 0;
@@ -352,8 +366,8 @@ int calib_extrinsics(mbk::cli::arguments args) {
   if (out.empty()) throw usage_error("missing --out FILE");
   check_output_name(out);
   if (images.empty() == points.empty()) throw usage_error("give either --images DIR (with --board, --square) or --points FILE");
-  std::optional<mbk::calibration::chessboard> board;
-  if (!images.empty()) board = parse_board(board_text, square);
+  std::optional<board_spec> board;
+  if (!images.empty()) board = parse_board_spec(board_text, square, marker, dictionary);
   try {
     (void)mbk::io::calibration_format_of(intrinsics);
   } catch (const mbk::invalid_argument& e) {
@@ -362,6 +376,8 @@ int calib_extrinsics(mbk::cli::arguments args) {
 #if !MBK_HAVE_OPENCV
   throw std::runtime_error(no_opencv_message);
 #else
+  if (board && board->charuco && !mbk::opencv::charuco_available)
+    throw std::runtime_error(mbk::opencv::describe(mbk::opencv::charuco_status::aruco_unavailable));
   mbk::CameraSet cams = mbk::io::read_calibration(intrinsics);
   std::vector<double> rms(cams.size());
   const auto apply = [&](std::size_t i, const mbk::RowsX3<double>& world, const mbk::RowsX2<double>& px, const std::string& from) {
@@ -413,7 +429,7 @@ int calib_extrinsics(mbk::cli::arguments args) {
       std::cerr << "note: image names do not identify the cameras; matched in natural order\n";
     const std::vector<std::size_t>& pick = match->folder_of;
     const auto up_axis = up == "z" ? mbk::calibration::up_axis::z : mbk::calibration::up_axis::y;
-    const mbk::RowsX3<double> world = board->world_points(up_axis);
+    const mbk::RowsX3<double> world = board->chessboard ? board->chessboard->world_points(up_axis) : mbk::RowsX3<double>();
     mbk::opencv::detection_options det;
     det.canonical_orientation = true;
     for (std::size_t i = 0; i < cams.size(); ++i) {
@@ -424,7 +440,15 @@ int calib_extrinsics(mbk::cli::arguments args) {
         throw std::runtime_error(f.string() + ": image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
                                  " but camera " + cams[i].name() + " is calibrated for " + std::to_string(long(sz.x())) +
                                  "x" + std::to_string(long(sz.y())));
-      const auto d = mbk::opencv::detect_chessboard(img, *board, det);
+      if (board->charuco) {
+        // The corners found (all, or those of the visible part) with the world points of their ids.
+        const auto c = mbk::opencv::detect_charuco(img, *board->charuco);
+        if (!c.ok())
+          throw std::runtime_error(f.string() + ": no usable " + board_text + " board: " + mbk::opencv::describe(c.status));
+        apply(i, board->charuco->world_points(c.value.ids, up_axis), c.value.corners, f.filename().string());
+        continue;
+      }
+      const auto d = mbk::opencv::detect_chessboard(img, *board->chessboard, det);
       if (!d.ok()) throw std::runtime_error(f.string() + ": no complete " + board_text + " board found");
       if (d.value.orientation_ambiguous)
         std::cerr << "warning: " << f.filename().string() << ": a " << board_text

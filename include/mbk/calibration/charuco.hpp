@@ -9,11 +9,18 @@
 // (squares_x - 1) x (squares_y - 1) inner corners are numbered row by row, as OpenCV's
 // CharucoBoard numbers them: corner id = y (squares_x - 1) + x sits at ((x + 1) s, (y + 1) s, 0)
 // in the board frame (OpenCV's chessboardCorners).
+//
+// On the ground. The inner corners form a checkerboard (inner_chessboard()) whose corner i is
+// ChArUco corner id i, shifted by (s, s, 0); a ChArUco board lying face up defines the world frame
+// as that checkerboard does (chessboard.hpp): origin at corner 0, X along the first row, Z or Y
+// up. Unlike a checkerboard, the ids fix the origin whatever the camera's view, partial or turned.
 
 #include <array>
+#include <span>
 #include <string>
 #include <string_view>
 
+#include "mbk/calibration/chessboard.hpp"
 #include "mbk/core/eigen_types.hpp"
 #include "mbk/core/error.hpp"
 
@@ -77,6 +84,19 @@ struct charuco_board {
   [[nodiscard]] Vec3<double> corner_point(int id) const {
     MBK_EXPECTS(id >= 0 && id < corners(), "corner id", id, "expected 0 .. " + std::to_string(corners() - 1));
     return {double(id % (squares_x - 1) + 1) * square, double(id / (squares_x - 1) + 1) * square, 0.0};
+  }
+
+  /// The checkerboard of the inner corners (see the header comment).
+  [[nodiscard]] chessboard inner_chessboard() const noexcept { return {squares_x - 1, squares_y - 1, square}; }
+
+  /// World-frame positions of corners `ids` (one row each) of the board lying face up on the
+  /// ground: inner_chessboard()'s world points of the same corners.
+  [[nodiscard]] RowsX3<double> world_points(std::span<const int> ids, up_axis up) const {
+    const Mat3<double> R = chessboard::board_to_world(up);
+    const Vec3<double> origin(square, square, 0.0);  // corner 0 in the ChArUco board frame
+    RowsX3<double> W(static_cast<index_t>(ids.size()), 3);
+    for (std::size_t k = 0; k < ids.size(); ++k) W.row(static_cast<index_t>(k)) = (R * (corner_point(ids[k]) - origin)).transpose();
+    return W;
   }
 };
 

@@ -18,7 +18,7 @@
 
 #include "mbk/calibration/chessboard.hpp"
 #include "mbk/camera/pinhole_camera.hpp"
-#include "support/random.hpp"
+#include "random.hpp"
 
 namespace mbk::test {
 

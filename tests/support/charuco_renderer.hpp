@@ -15,6 +15,8 @@
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <stdexcept>
 
@@ -58,14 +60,19 @@ class charuco_renderer {
     return render_plane(tex, [this](double a, double b) { return texel(a, b); }, cam, rvec, tvec, rng, 0.6, 2.0);
   }
 
-  /// A random pose with the whole board and its paper margin in the image: board_renderer's pose
-  /// of the equivalent checkerboard (inner corners alike, its origin on corner 0), moved to the
-  /// ChArUco frame whose origin is one square before corner 0.
+  /// The pose of the ChArUco frame (origin one square before corner 0) from the pose (r, t) of
+  /// the equivalent checkerboard (board_.inner_chessboard(), origin on corner 0). That
+  /// checkerboard's squares and paper margin cover the ChArUco board's, so board_renderer's poses
+  /// of it (random_pose, turned_pose) fit this board in the image too.
+  [[nodiscard]] std::pair<Eigen::Vector3d, Eigen::Vector3d> from_inner(const Eigen::Vector3d& r, const Eigen::Vector3d& t) const {
+    return {r, t - rodrigues_to_matrix<double>(r) * Eigen::Vector3d(board_.square, board_.square, 0)};
+  }
+
+  /// A random pose with the whole board and its paper margin in the image (see from_inner).
   [[nodiscard]] std::pair<Eigen::Vector3d, Eigen::Vector3d> random_pose(const Camera& cam, std::mt19937& rng, double min_dist,
                                                                        double max_dist, double max_tilt = 0.6) const {
-    const calibration::chessboard inner{board_.squares_x - 1, board_.squares_y - 1, board_.square};
-    const auto [r, t] = board_renderer(inner).random_pose(cam, rng, min_dist, max_dist, max_tilt);
-    return {r, t - rodrigues_to_matrix<double>(r) * Eigen::Vector3d(board_.square, board_.square, 0)};
+    const auto [r, t] = board_renderer(board_.inner_chessboard()).random_pose(cam, rng, min_dist, max_dist, max_tilt);
+    return from_inner(r, t);
   }
 
   /// True pixel of inner corner `id` at pose (rvec, tvec).
