@@ -1,12 +1,18 @@
 // Calibration: bundle adjustment time per 1,000 observations (the Eigen Schur solver and, when
-// built, Ceres), and checkerboard detection + intrinsic calibration per image on OpenCV's sample
-// images (when OpenCV and ../shared/data are present).
+// built, Ceres), checkerboard detection + intrinsic calibration per image on OpenCV's sample
+// images (when OpenCV and ../shared/data are present), and ChArUco detection + calibration per
+// image (with OpenCV's aruco module) on rendered photographs: ../shared/data has no ChArUco
+// images, so charuco_images() draws 12 views of a 7x5 board (40 mm squares, 30 mm markers,
+// DICT_4X4_50) through a known 640x480 camera with tests/support/charuco_renderer.hpp, every
+// other one partly covered (charuco_renderer::render_views, as the tests).
 //
-// Peer mode (used by bench/peers/calibration.py, which times python3-opencv on the same images):
+// Peer modes (used by bench/peers/calibration.py, which times python3-opencv on the same images):
 //   bench_calibration --peer-chessboard DIR REPEATS
 // detects the 9x6 board in DIR/left*.jpg and calibrates, best of REPEATS, and prints
 // "key value" lines: detect_seconds, calibrate_seconds (best CPU seconds of the process,
 // bench/peer_timing.hpp: the fair measure on a shared machine), images, views, fx, fy, cx, cy, rms.
+//   bench_calibration --render-charuco DIR       writes the ChArUco views as DIR/viewNN.png
+//   bench_calibration --peer-charuco DIR REPEATS the same measures as --peer-chessboard on them
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
@@ -19,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "../tests/support/random.hpp"
 #include "mbk/calibration/bundle_adjustment.hpp"
 #include "peer_timing.hpp"
 #include "mbk/camera/camera_set.hpp"
@@ -28,16 +35,22 @@
 #include "mbk/ceres/bundle_adjustment.hpp"
 #endif
 #ifdef MBK_HAVE_OPENCV
+#include <opencv2/imgcodecs.hpp>
+
+#include "mbk/opencv/charuco_detection.hpp"
 #include "mbk/opencv/chessboard_detection.hpp"
 #include "mbk/opencv/image_source.hpp"
 #include "mbk/opencv/intrinsics.hpp"
+#if MBK_HAVE_CHARUCO
+#include "../tests/support/charuco_renderer.hpp"
+#endif
 #endif
 
 namespace {
 
 using namespace mbk;
 
-double uniform(std::mt19937& rng, double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); }
+using test::uniform;
 
 /// Four cameras on a 4 m circle looking at a 1 m cube of points, every point seen by every camera,
 /// 0.5 px noise and 5 % outliers; cameras (but the first) and points perturbed by 1-2 degrees / 3 cm.
@@ -179,6 +192,19 @@ void BM_CalibrateIntrinsics(benchmark::State& state) {
 }
 BENCHMARK(BM_CalibrateIntrinsics)->Unit(benchmark::kMillisecond);
 
+/// Prints a peer run's "key value" lines (see the header comment); 1 when the calibration failed.
+int print_peer_run(double t_detect, double t_calib, std::size_t images,
+                   const result<opencv::intrinsics_calibration, opencv::intrinsics_status>& cal) {
+  if (!cal.ok()) {
+    std::fprintf(stderr, "calibration failed\n");
+    return 1;
+  }
+  const auto& K = cal.value.camera.intrinsics();
+  std::printf("detect_seconds %.9g\ncalibrate_seconds %.9g\nimages %zu\nviews %d\nfx %.17g\nfy %.17g\ncx %.17g\ncy %.17g\nrms %.17g\n",
+              t_detect, t_calib, images, cal.value.kept_views(), K.fx, K.fy, K.cx, K.cy, cal.value.rms);
+  return 0;
+}
+
 int run_peer_chessboard(const std::filesystem::path& dir, int repeats) {
   const auto paths = left_images(dir);
   std::vector<cv::Mat> images;
@@ -188,27 +214,96 @@ int run_peer_chessboard(const std::filesystem::path& dir, int repeats) {
   const double t_detect = bench::best_cpu_seconds(repeats, [&] { run = detect_all(images, paths); });
   const double t_calib = bench::best_cpu_seconds(
       repeats, [&] { cal = opencv::calibrate_intrinsics(run.views, opencv_sample_board, run.size, "left"); });
-  if (!cal.ok()) {
-    std::fprintf(stderr, "calibration failed\n");
-    return 1;
+  return print_peer_run(t_detect, t_calib, images.size(), cal);
+}
+
+#if MBK_HAVE_CHARUCO
+const calibration::charuco_board charuco_board75{7, 5, 0.04, 0.03, "DICT_4X4_50"};
+
+/// The rendered ChArUco views (see the header comment), the same on every call.
+const std::vector<cv::Mat>& charuco_images() {
+  static const std::vector<cv::Mat> images = [] {
+    std::mt19937 rng(808);
+    const Camera cam = test::vga_camera(rng);
+    return test::charuco_renderer(charuco_board75, 40).render_views(cam, rng, 12);
+  }();
+  return images;
+}
+
+std::vector<opencv::point_view> detect_all_charuco(const std::vector<cv::Mat>& images) {
+  std::vector<opencv::point_view> views;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    auto d = opencv::detect_charuco(images[i], charuco_board75);
+    if (d.ok()) views.push_back({"view" + std::to_string(i + 1), std::move(d.value.object_points), std::move(d.value.corners)});
   }
-  const auto& K = cal.value.camera.intrinsics();
-  std::printf("detect_seconds %.9g\ncalibrate_seconds %.9g\nimages %zu\nviews %d\nfx %.17g\nfy %.17g\ncx %.17g\ncy %.17g\nrms %.17g\n",
-              t_detect, t_calib, images.size(), cal.value.kept_views(), K.fx, K.fy, K.cx, K.cy, cal.value.rms);
+  return views;
+}
+
+void BM_DetectCharuco(benchmark::State& state) {
+  const auto& images = charuco_images();
+  for (auto _ : state) benchmark::DoNotOptimize(detect_all_charuco(images));
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(images.size()));  // images/s
+}
+BENCHMARK(BM_DetectCharuco)->Unit(benchmark::kMillisecond);
+
+void BM_CalibrateCharuco(benchmark::State& state) {
+  const auto& images = charuco_images();
+  const auto views = detect_all_charuco(images);
+  for (auto _ : state) benchmark::DoNotOptimize(opencv::calibrate_intrinsics(views, images[0].size(), "vga"));
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(views.size()));  // views/s
+}
+BENCHMARK(BM_CalibrateCharuco)->Unit(benchmark::kMillisecond);
+
+int render_charuco(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  const auto& images = charuco_images();
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "view%02zu.png", i + 1);
+    if (!cv::imwrite((dir / name).string(), images[i])) {
+      std::fprintf(stderr, "cannot write %s\n", (dir / name).c_str());
+      return 1;
+    }
+  }
   return 0;
 }
-#endif
+
+int run_peer_charuco(const std::filesystem::path& dir, int repeats) {
+  std::vector<cv::Mat> images;
+  for (const auto& p : opencv::list_images(dir)) images.push_back(opencv::read_grey_image(p));
+  if (images.empty()) {
+    std::fprintf(stderr, "%s: no images\n", dir.c_str());
+    return 1;
+  }
+  std::vector<opencv::point_view> views;
+  result<opencv::intrinsics_calibration, opencv::intrinsics_status> cal;
+  const double t_detect = bench::best_cpu_seconds(repeats, [&] { views = detect_all_charuco(images); });
+  const double t_calib =
+      bench::best_cpu_seconds(repeats, [&] { cal = opencv::calibrate_intrinsics(views, images[0].size(), "vga"); });
+  return print_peer_run(t_detect, t_calib, images.size(), cal);
+}
+#endif  // MBK_HAVE_CHARUCO
+#endif  // MBK_HAVE_OPENCV
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc >= 2 && std::string(argv[1]) == "--peer-chessboard") {
-#ifdef MBK_HAVE_OPENCV
-    if (argc != 4) {
-      std::fprintf(stderr, "usage: %s --peer-chessboard DIR REPEATS\n", argv[0]);
+  const std::string mode = argc >= 2 ? argv[1] : "";
+  if (mode == "--peer-chessboard" || mode == "--peer-charuco" || mode == "--render-charuco") {
+    const int args = mode == "--render-charuco" ? 3 : 4;
+    if (argc != args) {
+      std::fprintf(stderr, "usage: %s %s DIR%s\n", argv[0], mode.c_str(), args == 4 ? " REPEATS" : "");
       return 2;
     }
-    return run_peer_chessboard(argv[2], std::max(1, std::atoi(argv[3])));
+#ifdef MBK_HAVE_OPENCV
+    if (mode == "--peer-chessboard") return run_peer_chessboard(argv[2], std::max(1, std::atoi(argv[3])));
+#if MBK_HAVE_CHARUCO
+    if (mode == "--render-charuco") return render_charuco(argv[2]);
+    return run_peer_charuco(argv[2], std::max(1, std::atoi(argv[3])));
+#else
+    std::fprintf(stderr, "%s: this build has no ChArUco support (OpenCV's aruco module, pre-4.7 API)\n", argv[0]);
+    return 1;
+#endif
 #else
     std::fprintf(stderr, "%s: this build has no OpenCV component\n", argv[0]);
     return 1;

@@ -13,10 +13,18 @@
    a 4 m circle, points in a 1 x 1 x 1.8 m box, 0.5 px noise, 5 % outliers, cameras but the first
    and the points perturbed; the same construction, not the same random numbers), against those
    benchmarks' CPU time.
+3. ChArUco detection + intrinsic calibration on 12 rendered views of a 7x5 board (40 mm squares,
+   30 mm markers, DICT_4X4_50; every other view partly covered), written by
+   `bench_calibration --render-charuco DIR` (../shared/data has no ChArUco photographs): cv2.aruco's
+   pre-4.7 API as a cv2 user calls it (detectMarkers, refineDetectedMarkers,
+   interpolateCornersCharuco with minMarkers 2, then cv2.aruco.calibrateCameraCharuco), against
+   `bench_calibration --peer-charuco DIR REPEATS` (mbk::opencv::detect_charuco, the same calls
+   plus a second cornerSubPix pass with a window kept inside the corner-marker gap, then
+   calibrate_intrinsics). Needs python3-opencv's cv2.aruco (Debian 12: OpenCV 4.6).
 
 Usage (Debian's python3 with numpy, scipy, python3-opencv):
   /usr/bin/python3 bench/peers/calibration.py --bench build/bench/bench/bench_calibration \
-      [--data ../shared/data] [--repeat 3] [--parts 1,2]
+      [--data ../shared/data] [--repeat 3] [--parts 1,2,3]
 """
 
 import argparse
@@ -25,6 +33,7 @@ import math
 import os
 import subprocess
 import sys
+import tempfile
 
 import numpy as np
 
@@ -57,9 +66,7 @@ def chessboard(args):
     size = images[0].shape[::-1]
     t_calib, cal = best_cpu(args.repeat, lambda: cv2.calibrateCamera([board] * len(corners), corners, size, None, None))
     rms, K = cal[0], cal[1]
-    out = subprocess.run([args.bench, '--peer-chessboard', folder, str(args.repeat)], check=True, capture_output=True,
-                         text=True).stdout
-    m = {k: float(v) for k, v in (line.split() for line in out.strip().splitlines())}
+    m = peer_run(args, '--peer-chessboard', folder)
     n = len(images)
     print(f'1. Checkerboard detection + calibration, {n} images of {size[0]}x{size[1]} (opencv-chessboard/left*.jpg)')
     print(f'   cv2 detect (findChessboardCorners + cornerSubPix): {t_detect / n * 1e3:8.2f} ms/image')
@@ -70,9 +77,64 @@ def chessboard(args):
     print(f'   mbk calibrate_intrinsics ({int(m["views"])} views)            : {m["calibrate_seconds"] / m["views"] * 1e3:8.2f} ms/view'
           f'   fx {m["fx"]:.2f} cx {m["cx"]:.2f} cy {m["cy"]:.2f} rms {m["rms"]:.3f}'
           f'   ratio {t_calib / m["calibrate_seconds"]:.2f} x')
-    total_cv, total_mbk = t_detect + t_calib, m['detect_seconds'] + m['calibrate_seconds']
+    print_totals(t_detect + t_calib, m, n)
+
+
+def peer_run(args, mode, folder):
+    """The "key value" lines of `bench_calibration MODE FOLDER REPEATS`."""
+    out = subprocess.run([args.bench, mode, folder, str(args.repeat)], check=True, capture_output=True, text=True).stdout
+    return {k: float(v) for k, v in (line.split() for line in out.strip().splitlines())}
+
+
+def print_totals(total_cv, m, n):
+    total_mbk = m['detect_seconds'] + m['calibrate_seconds']
     print(f'   detection + calibration per image: cv2 {total_cv / n * 1e3:.2f} ms, mbk {total_mbk / n * 1e3:.2f} ms,'
           f' ratio {total_cv / total_mbk:.2f} x')
+
+
+# ---------------------------------------------------------------------------------------------
+# 3. ChArUco detection + calibration
+# ---------------------------------------------------------------------------------------------
+def charuco(args):
+    import cv2
+    aruco = cv2.aruco
+    with tempfile.TemporaryDirectory() as folder:
+        subprocess.run([args.bench, '--render-charuco', folder], check=True)
+        paths = sorted(glob.glob(os.path.join(folder, 'view*.png')))
+        images = [cv2.imread(p, cv2.IMREAD_GRAYSCALE) for p in paths]
+        m = peer_run(args, '--peer-charuco', folder)
+    dictionary = aruco.getPredefinedDictionary(aruco.DICT_4X4_50)
+    board = aruco.CharucoBoard_create(7, 5, 0.04, 0.03, dictionary)
+    params = aruco.DetectorParameters_create()
+
+    def detect():
+        found_corners, found_ids = [], []
+        for img in images:
+            corners, ids, rejected = aruco.detectMarkers(img, dictionary, parameters=params)
+            if ids is None:
+                continue
+            corners, ids, rejected, _ = aruco.refineDetectedMarkers(img, board, corners, ids, rejected)
+            count, cc, ci = aruco.interpolateCornersCharuco(corners, ids, img, board, minMarkers=2)
+            if count >= 6:
+                found_corners.append(cc)
+                found_ids.append(ci)
+        return found_corners, found_ids
+
+    t_detect, (corners, ids) = best_cpu(args.repeat, detect)
+    size = images[0].shape[::-1]
+    t_calib, cal = best_cpu(args.repeat, lambda: aruco.calibrateCameraCharuco(corners, ids, board, size, None, None))
+    rms, K = cal[0], cal[1]
+    n = len(images)
+    print(f'3. ChArUco detection + calibration, {n} rendered images of {size[0]}x{size[1]} (7x5 squares, 6 partly covered)')
+    print(f'   cv2.aruco detect (markers, refine, interpolate)  : {t_detect / n * 1e3:8.2f} ms/image')
+    print(f'   mbk detect_charuco                               : {m["detect_seconds"] / m["images"] * 1e3:8.2f} ms/image'
+          f'   ratio {t_detect / m["detect_seconds"]:.2f} x')
+    print(f'   cv2.aruco.calibrateCameraCharuco ({len(corners)} views)     : {t_calib / len(corners) * 1e3:8.2f} ms/view'
+          f'   fx {K[0, 0]:.2f} cx {K[0, 2]:.2f} cy {K[1, 2]:.2f} rms {rms:.3f}')
+    print(f'   mbk calibrate_intrinsics ({int(m["views"])} views)            : {m["calibrate_seconds"] / m["views"] * 1e3:8.2f} ms/view'
+          f'   fx {m["fx"]:.2f} cx {m["cx"]:.2f} cy {m["cy"]:.2f} rms {m["rms"]:.3f}'
+          f'   ratio {t_calib / m["calibrate_seconds"]:.2f} x')
+    print_totals(t_detect + t_calib, m, n)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -187,7 +249,7 @@ def main():
     ap.add_argument('--bench', required=True, help='bench_calibration executable')
     ap.add_argument('--data', default=os.path.join(os.path.dirname(__file__), '../../../shared/data'))
     ap.add_argument('--repeat', type=int, default=3)
-    ap.add_argument('--parts', default='1,2')
+    ap.add_argument('--parts', default='1,2,3')
     args = ap.parse_args()
     parts = set(args.parts.split(','))
     print(f'load average {os.getloadavg()[0]:.1f}; times are CPU seconds')
@@ -195,6 +257,8 @@ def main():
         chessboard(args)
     if '2' in parts:
         bundle_adjustment(args)
+    if '3' in parts:
+        charuco(args)
 
 
 if __name__ == '__main__':

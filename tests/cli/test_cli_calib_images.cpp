@@ -16,6 +16,8 @@
 
 #if MBK_HAVE_OPENCV
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "mbk/opencv/charuco_detection.hpp"
 #include "mbk/opencv/chessboard_detection.hpp"
@@ -322,16 +324,14 @@ namespace {
 // texels per square the marker margin and the marker cells fall on texels (charuco_renderer.hpp).
 const mbk::calibration::charuco_board charuco75{7, 5, 0.04, 0.03, "DICT_4X4_50"};
 
-/// Writes `n` rendered views of charuco75 through `cam` as PNG files in `dir`; every other view
-/// has the squares left of 1.5 to 3.5 squares covered, so it shows only part of the board.
-void write_charuco_images(const mbk::Camera& cam, std::mt19937& rng, int n, const fs::path& dir) {
+/// Writes `n` rendered views of charuco75 through `cam` as PNG files in `dir` and returns them;
+/// every other view shows only part of the board (charuco_renderer::render_views).
+std::vector<cv::Mat> write_charuco_images(const mbk::Camera& cam, std::mt19937& rng, int n, const fs::path& dir) {
   fs::create_directories(dir);
-  const mbk::test::charuco_renderer renderer(charuco75, 40);
-  for (int i = 0; i < n; ++i) {
-    const auto [r, t] = renderer.random_pose(cam, rng, 0.3, 0.5);
-    const double cut = i % 2 == 1 ? mbk::test::uniform(rng, 1.5, 3.5) * charuco75.square : -1e9;
-    REQUIRE(cv::imwrite((dir / ("view" + std::to_string(i + 1) + ".png")).string(), renderer.render(cam, r, t, rng, cut)));
-  }
+  auto images = mbk::test::charuco_renderer(charuco75, 40).render_views(cam, rng, n);
+  for (std::size_t i = 0; i < images.size(); ++i)
+    REQUIRE(cv::imwrite((dir / ("view" + std::to_string(i + 1) + ".png")).string(), images[i]));
+  return images;
 }
 
 /// Angle (degrees) of the rotation taking R_true to R.
@@ -346,7 +346,7 @@ TEST_CASE("calib intrinsics --board charuco recovers the camera of rendered view
   const auto dir = mbk::test::temp_dir("charuco");
   std::mt19937 rng(808);
   const mbk::Camera truth = mbk::test::vga_camera(rng);
-  write_charuco_images(truth, rng, 12, dir / "imgs");
+  const auto images = write_charuco_images(truth, rng, 12, dir / "imgs");
   const auto r = run_cli({"calib", "intrinsics", "--images", (dir / "imgs").string(), "--board", "charuco:7x5", "--square",
                           "0.04", "--marker", "0.03", "--out", (dir / "c.toml").string(), "--camera-name", "vga"});
   INFO(r.out << r.err);
@@ -365,6 +365,29 @@ TEST_CASE("calib intrinsics --board charuco recovers the camera of rendered view
   CHECK(K.cx == Approx(K0.cx).margin(2.0));
   CHECK(K.cy == Approx(K0.cy).margin(2.0));
   CHECK(cams[0].distortion().count == 5);
+
+  // The same views as a video (FFV1, lossless; 4 fps, each view held 2 frames) sampled every
+  // 0.5 s: the same 12 images, so the same calibration.
+  {
+    cv::VideoWriter w((dir / "views.avi").string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('F', 'F', 'V', '1'), 4.0,
+                      cv::Size(640, 480));
+    REQUIRE(w.isOpened());
+    cv::Mat bgr;
+    for (const cv::Mat& img : images) {
+      cv::cvtColor(img, bgr, cv::COLOR_GRAY2BGR);
+      for (int k = 0; k < 2; ++k) w.write(bgr);
+    }
+  }
+  const auto v = run_cli({"calib", "intrinsics", "--video", (dir / "views.avi").string(), "--every", "0.5", "--board",
+                          "charuco:7x5", "--square", "0.04", "--marker", "0.03", "--out", (dir / "v.toml").string()});
+  INFO(v.out << v.err);
+  REQUIRE(v.status == 0);
+  CHECK_THAT(v.out, Catch::Contains("camera views: 12 images, board found in 12"));
+  CHECK_THAT(v.out, Catch::Contains("frame 22"));
+  const mbk::CameraSet vcams = mbk::io::read_calibration(dir / "v.toml");
+  REQUIRE(vcams.size() == 1);
+  CHECK(vcams[0].intrinsics().fx == Approx(K.fx).epsilon(1e-9));
+  CHECK(vcams[0].intrinsics().cy == Approx(K.cy).epsilon(1e-9));
 
   // The same images read as a board of another dictionary: no board anywhere, exit 1 naming the
   // folder, nothing written.

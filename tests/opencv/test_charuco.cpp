@@ -19,7 +19,6 @@
 #endif
 
 using namespace mbk;
-using mbk::test::uniform;
 
 namespace {
 // 7 x 5 squares of 40 mm, 30 mm markers: 24 inner corners, 17 markers. At 40 texels per square
@@ -116,13 +115,10 @@ TEST_CASE("ChArUco detection finds the corners with their ids to sub-pixel accur
 namespace {
 /// `n` rendered ChArUco views through `cam`, every other one occluded, detected.
 std::vector<opencv::point_view> charuco_views(const Camera& cam, std::mt19937& rng, int n, index_t* partial_corners = nullptr) {
-  const test::charuco_renderer renderer(board75, 40);
   std::vector<opencv::point_view> views;
-  while (static_cast<int>(views.size()) < n) {
-    const auto [r, t] = renderer.random_pose(cam, rng, 0.3, 0.5);
+  for (const cv::Mat& img : test::charuco_renderer(board75, 40).render_views(cam, rng, n)) {
     const bool occluded = views.size() % 2 == 1;
-    const double cut = occluded ? uniform(rng, 1.5, 3.5) * board75.square : -1e9;
-    const auto d = opencv::detect_charuco(renderer.render(cam, r, t, rng, cut), board75);
+    const auto d = opencv::detect_charuco(img, board75);
     REQUIRE(d.ok());
     if (occluded && partial_corners) *partial_corners += d.value.corners.rows();
     views.push_back({"view" + std::to_string(views.size()), d.value.object_points, d.value.corners});

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 #include "board_renderer.hpp"
 #include "mbk/calibration/charuco.hpp"
@@ -73,6 +74,18 @@ class charuco_renderer {
                                                                        double max_dist, double max_tilt = 0.6) const {
     const auto [r, t] = board_renderer(board_.inner_chessboard()).random_pose(cam, rng, min_dist, max_dist, max_tilt);
     return from_inner(r, t);
+  }
+
+  /// `n` images of the board through `cam` at random_pose()s 0.3 to 0.5 m away, every other one
+  /// (odd indices) with the squares left of 1.5 to 3.5 squares covered: partial views.
+  [[nodiscard]] std::vector<cv::Mat> render_views(const Camera& cam, std::mt19937& rng, int n) const {
+    std::vector<cv::Mat> out;
+    for (int i = 0; i < n; ++i) {
+      const auto [r, t] = random_pose(cam, rng, 0.3, 0.5);
+      const double cut = i % 2 == 1 ? uniform(rng, 1.5, 3.5) * board_.square : -1e9;
+      out.push_back(render(cam, r, t, rng, cut));
+    }
+    return out;
   }
 
   /// True pixel of inner corner `id` at pose (rvec, tvec).
