@@ -135,6 +135,9 @@ BENCHMARK(BM_BundleAdjustCeres)->Args({1000, 0})->Args({10000, 0})->Args({10000,
 #endif
 
 #ifdef MBK_HAVE_OPENCV
+// OpenCV runs parts of detection and calibration on its worker threads: the OpenCV benchmarks
+// measure the process's CPU time (MeasureProcessCPUTime), as the peer modes do, not the main
+// thread's alone.
 const calibration::chessboard opencv_sample_board{9, 6, 0.025};
 
 std::vector<std::filesystem::path> left_images(const std::filesystem::path& dir) {
@@ -179,7 +182,7 @@ void BM_DetectChessboard(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(detect_all(images, paths));
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(images.size()));  // images/s
 }
-BENCHMARK(BM_DetectChessboard)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DetectChessboard)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 void BM_CalibrateIntrinsics(benchmark::State& state) {
   std::vector<std::filesystem::path> paths;
@@ -190,7 +193,7 @@ void BM_CalibrateIntrinsics(benchmark::State& state) {
     benchmark::DoNotOptimize(opencv::calibrate_intrinsics(run.views, opencv_sample_board, run.size, "left"));
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(run.views.size()));  // views/s
 }
-BENCHMARK(BM_CalibrateIntrinsics)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CalibrateIntrinsics)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 /// Prints a peer run's "key value" lines (see the header comment); 1 when the calibration failed.
 int print_peer_run(double t_detect, double t_calib, std::size_t images,
@@ -244,7 +247,7 @@ void BM_DetectCharuco(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(detect_all_charuco(images));
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(images.size()));  // images/s
 }
-BENCHMARK(BM_DetectCharuco)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DetectCharuco)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 void BM_CalibrateCharuco(benchmark::State& state) {
   const auto& images = charuco_images();
@@ -252,7 +255,7 @@ void BM_CalibrateCharuco(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(opencv::calibrate_intrinsics(views, images[0].size(), "vga"));
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(views.size()));  // views/s
 }
-BENCHMARK(BM_CalibrateCharuco)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CalibrateCharuco)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 
 int render_charuco(const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir);
