@@ -6,9 +6,12 @@
 //  - coordinate signs follow OpenSim's conventions (flexion, adduction, internal rotation
 //    positive, knee flexion negative);
 //  - IK recovers random poses within the ranges from its own markers;
+//  - scaling it from a moving trial (per-pair median of per-frame distances) gives the factors
+//    of single-segment pairs exactly whatever the poses, where averaging positions does not;
 //  - on Pose2Sim's demo (BODY_25B + augmented markers) IK fits the generic model to a few cm.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -192,4 +195,58 @@ TEST_CASE("built-in model: IK on Pose2Sim's augmented demo markers fits to a few
   CHECK(generic_all < 0.06);
   CHECK(scaled_all < 0.06);
   CHECK(scaled_body25b < 0.04);
+}
+
+TEST_CASE("a moving trial: median per-frame distances give single-segment factors whatever the poses", "[scaling]") {
+  const auto seed = GENERATE(take(5, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  // The subject: the built-in model at another stature (its landmarks are fractions of the
+  // stature, so every distance scales by the stature ratio), moving through random poses of the
+  // hips, knees, ankles, shoulders and elbows while translating (a walk's frames); the lumbar,
+  // neck and toe joints stay at 0, so every pair of the thigh, shank, foot, arm, forearm, head
+  // and pelvis measurements spans joints whose centres are its markers.
+  const double ratio = mbk::test::uniform(rng, 0.85, 1.15);
+  const model generic = builtin_full_body_model({1.70, 0.0});
+  const model subject = builtin_full_body_model({1.70 * ratio, 0.0});
+  std::vector<std::string> names;
+  for (const auto& mk : subject.markers()) names.push_back(mk.name);
+  const index_t frames = 41;
+  kinematics_workspace<double> ws(subject);
+  RowsX3<double> x;
+  MarkerTrajectory trial(names, frames, 30.0);
+  for (index_t f = 0; f < frames; ++f) {
+    VecX<double> q = subject.default_coordinates();
+    for (const char* c : {"hip_flexion_r", "hip_flexion_l", "knee_angle_r", "knee_angle_l", "ankle_angle_r", "ankle_angle_l",
+                          "arm_flex_r", "arm_flex_l", "elbow_flex_r", "elbow_flex_l", "hip_adduction_r", "pelvis_rotation"})
+      q[*subject.find_coordinate(c)] = mbk::test::uniform(rng, c[0] == 'k' ? -1.2 : -0.5, c[0] == 'e' ? 1.5 : 0.5);
+    q[*subject.find_coordinate("pelvis_tx")] = 0.04 * double(f);
+    forward_kinematics(subject, ws, q);
+    marker_positions(subject, ws, x);
+    trial.frame(f) = x;
+  }
+  std::vector<index_t> all(static_cast<std::size_t>(frames));
+  for (index_t f = 0; f < frames; ++f) all[static_cast<std::size_t>(f)] = f;
+  const median_distances_over_frames moving{trial, all};
+  const auto plan = builtin_scaling_plan();
+  double worst_averaged = 0;
+  for (const auto& meas : plan.measurements) {
+    if (meas.name == "torso") continue;  // spans the lumbar joint: pose-dependent by design
+    CAPTURE(meas.name);
+    CHECK(measurement_factor(generic, meas, names, moving) == Approx(ratio).epsilon(1e-12));
+    const double averaged = measurement_factor(generic, meas, names, average_marker_positions(trial, 0, frames - 1));
+    worst_averaged = std::max(worst_averaged, std::abs(averaged / ratio - 1));
+  }
+  CHECK(worst_averaged > 0.05);  // why the moving trial needs per-frame distances
+  // The median itself: odd and even counts, missing samples skipped, NaN when never observed.
+  const index_t r = *trial.marker_index("RShoulder"), h = *trial.marker_index("RHip");
+  const auto distance_at = [&](index_t f) { return (trial.frame(f).row(r) - trial.frame(f).row(h)).norm(); };
+  std::vector<double> d{distance_at(0), distance_at(1), distance_at(2), distance_at(3)};
+  std::sort(d.begin(), d.end());
+  CHECK(median_distances_over_frames{trial, {0, 1, 2, 3}}.distance(r, h) == Approx(0.5 * (d[1] + d[2])).epsilon(1e-15));
+  trial.frame(3).row(r).setConstant(NAN);
+  std::vector<double> d3{distance_at(0), distance_at(1), distance_at(2)};
+  std::sort(d3.begin(), d3.end());
+  CHECK(median_distances_over_frames{trial, {0, 1, 2, 3}}.distance(r, h) == d3[1]);
+  CHECK(std::isnan(median_distances_over_frames{trial, {3}}.distance(r, h)));
 }

@@ -4,6 +4,8 @@
 //    is s times the original; masses sum to the subject mass, in proportion);
 //  - a measurement factor is the mean ratio of experimental to model marker distances (random
 //    models whose "experimental" markers are the model's own scaled markers give the factor back);
+//  - in a moving trial the per-pair median of the per-frame distances gives the factors of
+//    single-segment pairs exactly whatever the poses (test_builtin_model.cpp);
 //  - marker placement moves unfixed markers onto the static observations at the IK pose;
 //  - on OpenSim's Gait2354 scaling example (../shared/data): the factors equal OpenSim's
 //    subject01_scaleSet_applied.xml, the scaled model's joint frames and masses equal OpenSim's

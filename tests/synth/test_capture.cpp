@@ -44,6 +44,41 @@ TEST_CASE("synthetic subject: feet on the floor, never below it, for every task"
   }
 }
 
+TEST_CASE("synthetic tasks: flat feet and a tilting pelvis (lumbopelvic rhythm) in the tasks done in place", "[synth][capture]") {
+  // Postures people adopt: the heels and the big toes stay on the floor throughout, and the
+  // trunk's inclination is shared between the pelvis and the lumbar spine (lumbar share larger
+  // early in the descent than at full depth), so the ground truth has a moving pelvis_tilt.
+  for (auto t : {mbk::synth::task::lean, mbk::synth::task::bend, mbk::synth::task::squat, mbk::synth::task::lift}) {
+    CAPTURE(mbk::synth::task_name(t));
+    auto o = short_capture(t);
+    o.fps = 30;
+    const auto motion = mbk::synth::task_motion(t, o.fps, o.duration);
+    const auto sm = mbk::synth::animate_subject(o.subject, motion, true);
+    for (mbk::index_t f = 0; f < sm.q.rows(); ++f)
+      for (auto n : {"RHeel", "LHeel", "RBigToe", "LBigToe"}) {
+        CAPTURE(f, n);
+        REQUIRE(sm.marker(f, *sm.model.find_marker(n)).y() < 0.005);
+      }
+    const auto tilt = *motion.column_index("pelvis_tilt"), lumbar = *motion.column_index("lumbar_extension");
+    double deepest_tilt = 0;
+    mbk::index_t deepest = 0;
+    for (mbk::index_t f = 0; f < motion.rows(); ++f)
+      if (motion.values()(f, tilt) < deepest_tilt) deepest_tilt = motion.values()(f, tilt), deepest = f;
+    CHECK(deepest_tilt < -15.0);  // anterior tilt at full depth
+    // Early in the first descent (the first frame a fifth of the way down) the lumbar spine has
+    // the larger share; at full depth the pelvis has at least half of it in the bend.
+    const double trunk_full = motion.values()(deepest, tilt) + motion.values()(deepest, lumbar);
+    for (mbk::index_t f = 0; f < deepest; ++f) {
+      const double trunk = motion.values()(f, tilt) + motion.values()(f, lumbar);
+      if (trunk < 0.2 * trunk_full) {
+        CHECK(motion.values()(f, lumbar) / trunk > motion.values()(deepest, lumbar) / trunk_full);
+        break;
+      }
+    }
+    if (t == mbk::synth::task::bend) CHECK(motion.values()(deepest, tilt) / trunk_full >= 0.5);
+  }
+}
+
 TEST_CASE("synthetic capture: views are projections of the 3D ground truth, inside the images", "[synth][capture]") {
   auto o = short_capture(mbk::synth::task::lift);
   o.render_masks = false;

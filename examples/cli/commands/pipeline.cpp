@@ -216,6 +216,15 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
       return "skipped (scaling.enabled = false): built-in model at the stature " + mbk::pipeline::fixed(height, 3) + " m";
     }
     auto scaled = mbk::pipeline::scale_builtin_to_upright_frames(filtered, {height, cfg.sex}, cfg.static_fraction);
+    if (!(cfg.height_m > 0)) {
+      // The head-to-floor estimate only seeds the generic model; the stature is what the scaled
+      // segments imply, refined once (the generic proportions of the unmeasured dimensions
+      // follow the stature they are built at).
+      for (int pass = 0; pass < 2; ++pass) {
+        height = mbk::pipeline::implied_stature(scaled, height, cfg.sex);
+        scaled = mbk::pipeline::scale_builtin_to_upright_frames(filtered, {height, cfg.sex}, cfg.static_fraction);
+      }
+    }
     model.emplace(std::move(scaled.model));
     std::string factors;
     for (const char* b : {"pelvis", "femur_r", "tibia_r", "torso", "humerus_r", "ulna_r", "head"})

@@ -1,8 +1,9 @@
 #pragma once
 // The pipeline's scaling step: a video capture has no separate static trial, so the "static"
 // pose is the set of frames where the subject stands most upright (the largest head-to-floor
-// distances), and the built-in model is scaled segment by segment to the keypoint positions
-// (component-wise medians) over those frames (kinematics::builtin_scaling_plan, OpenSim ScaleTool semantics).
+// distances), and the built-in model is scaled segment by segment to the keypoint distances
+// (per pair, the median over those frames: kinematics::median_distances_over_frames) with
+// kinematics::builtin_scaling_plan (OpenSim ScaleTool semantics).
 //
 // Why per-segment scaling and not only the stature: the generic model's proportions are a
 // population mean, and a subject's differ (sex alone moves the hip width and the shoulders by
@@ -61,29 +62,6 @@ namespace mbk::pipeline {
   return out;
 }
 
-/// Component-wise median (metres) of each marker's positions over the given frames, NaN rows for
-/// markers never present: robust to the triangulation's occasional wild points, which a mean
-/// over the static frames would carry into the segment lengths.
-[[nodiscard]] inline RowsX3<double> median_over_frames(const MarkerTrajectory& t, const std::vector<index_t>& frames) {
-  const double unit = kinematics::metres_per_unit(t.units());
-  RowsX3<double> out(t.markers(), 3);
-  std::vector<double> v;
-  for (index_t i = 0; i < t.markers(); ++i)
-    for (int a = 0; a < 3; ++a) {
-      v.clear();
-      for (index_t f : frames)
-        if (t.frame(f).row(i).allFinite()) v.push_back(t.frame(f)(i, a) * unit);
-      if (v.empty()) {
-        out(i, a) = std::numeric_limits<double>::quiet_NaN();
-        continue;
-      }
-      std::sort(v.begin(), v.end());
-      const std::size_t n = v.size();
-      out(i, a) = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-    }
-  return out;
-}
-
 struct scaled_model {
   kinematics::model model;
   std::vector<Vector3d> factors;  ///< per body
@@ -99,9 +77,36 @@ struct scaled_model {
   auto frames = upright_frames(t, fraction);
   MBK_EXPECTS(!frames.empty(), "scaling", "static frames", "expected frames with the head and a foot keypoint");
   auto factors = kinematics::compute_scale_factors(generic, kinematics::builtin_scaling_plan(), t.marker_names(),
-                                                   median_over_frames(t, frames));
+                                                   kinematics::median_distances_over_frames{t, frames});
   auto m = kinematics::scale_model(generic, factors);
   return {std::move(m), std::move(factors), std::move(frames)};
+}
+
+/// Head keypoint above the lowest foot keypoint of a model in its default (standing) pose, m.
+[[nodiscard]] inline double standing_head_height(const kinematics::model& m) {
+  kinematics::kinematics_workspace<double> ws(m);
+  kinematics::forward_kinematics(m, ws, m.default_coordinates());
+  const auto height_of = [&](const char* name) {
+    const auto k = m.find_marker(name);
+    MBK_EXPECTS(k.has_value(), "model marker", name, "expected the built-in model's BODY_25B markers");
+    const auto& mk = m.markers()[static_cast<std::size_t>(*k)];
+    return kinematics::station_position(ws, mk.body, mk.location).y();
+  };
+  double low = std::numeric_limits<double>::infinity();
+  for (auto n : {"RHeel", "LHeel", "RBigToe", "LBigToe", "RSmallToe", "LSmallToe"}) low = std::min(low, height_of(n));
+  return height_of("Head") - low;
+}
+
+/// The stature the scaled segments imply: the generic model's stature plus how much taller the
+/// scaled model stands (head keypoint over the lowest foot keypoint, default pose). Unlike the
+/// head-to-floor distance of the keypoints it does not need a standing frame: the scaling pairs
+/// span single segments, whose lengths do not change with the pose (a walk has no frame where
+/// the subject stands still; its head-to-floor distance peaks at toe-off, 3-5 cm above the
+/// stature, and a squat-lift's upright instants are too brief for the filtered keypoints to
+/// reach the full stature).
+[[nodiscard]] inline double implied_stature(const scaled_model& s, double generic_stature, double sex) {
+  const auto generic = kinematics::builtin_full_body_model({generic_stature, sex});
+  return generic_stature + standing_head_height(s.model) - standing_head_height(generic);
 }
 
 }  // namespace mbk::pipeline

@@ -2,7 +2,9 @@
 // Scaling a model to a subject (OpenSim's ScaleTool semantics):
 //
 //  1. Static trial: the marker positions averaged over the time range (MarkerData::averageFrames;
-//     a marker missing on some frames is averaged over the frames where it is present).
+//     a marker missing on some frames is averaged over the frames where it is present). For a
+//     trial in which the subject moves (a video capture has no static trial), the distances
+//     are taken per frame and their median used instead (median_distances_over_frames).
 //  2. Measurement-based factors: for each measurement, s = mean over its marker pairs of
 //     |a - b|_experimental / |a - b|_model, the model distance measured between the model's
 //     markers in the default pose (ModelScaler::computeMeasurementScale). The factor goes to
@@ -25,6 +27,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <concepts>
 #include <limits>
 #include <optional>
 #include <string>
@@ -97,12 +100,51 @@ inline index_t observed_marker(const std::vector<std::string>& names, const std:
 }
 }  // namespace detail
 
-/// The factor of one measurement: mean over its pairs of experimental / model distance.
-/// `observed` holds the averaged static positions (rows in `names` order). Throws
-/// invalid_argument naming a marker absent from the model or the trial, or a pair of
-/// coincident model markers.
-[[nodiscard]] inline double measurement_factor(const model& m, const scale_measurement& meas, const std::vector<std::string>& names,
-                                               const RowsX3<double>& observed) {
+/// Where a measurement's experimental distances come from: `distance(a, b)` is the subject's
+/// distance (metres) between observed markers a and b (indices into the trial's names), NaN
+/// when it is not observed.
+template <class D>
+concept observed_distances = requires(const D& d, index_t a, index_t b) {
+  { d.distance(a, b) } -> std::convertible_to<double>;
+};
+
+/// Distances in one static pose: the rows of averaged positions (OpenSim's ScaleTool, step 1).
+struct static_pose_distances {
+  const RowsX3<double>& observed;
+  [[nodiscard]] double distance(index_t a, index_t b) const { return (observed.row(a) - observed.row(b)).norm(); }
+};
+
+/// Distances in a moving trial: per marker pair, the median over `frames` of that frame's
+/// distance (frames where either marker is missing are skipped; NaN when none has both). The
+/// pairs of a scaling plan span one segment, so their distances do not change with the pose;
+/// averaging the positions first does not work when the subject moves (each marker's
+/// component-wise average or median comes from different instants: a walking subject's thigh
+/// came out centimetres off).
+struct median_distances_over_frames {
+  const MarkerTrajectory& trial;
+  std::vector<index_t> frames;
+  [[nodiscard]] double distance(index_t a, index_t b) const {
+    const double unit = metres_per_unit(trial.units());
+    std::vector<double> d;
+    d.reserve(frames.size());
+    for (index_t f : frames) {
+      const auto x = trial.frame(f);
+      if (x.row(a).allFinite() && x.row(b).allFinite()) d.push_back(unit * (x.row(a) - x.row(b)).norm());
+    }
+    if (d.empty()) return std::numeric_limits<double>::quiet_NaN();
+    const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+    std::nth_element(d.begin(), mid, d.end());
+    if (d.size() % 2) return *mid;
+    return 0.5 * (*mid + *std::max_element(d.begin(), mid));
+  }
+};
+
+/// The factor of one measurement: mean over its pairs of experimental / model distance, the
+/// experimental ones from `observed`. Throws invalid_argument naming a marker absent from the
+/// model or the trial, an unobserved pair, or a pair of coincident model markers.
+template <observed_distances D>
+[[nodiscard]] double measurement_factor(const model& m, const scale_measurement& meas, const std::vector<std::string>& names,
+                                        const D& observed) {
   MBK_EXPECTS(!meas.pairs.empty(), "measurement " + meas.name, meas.pairs.size(), "expected at least one marker pair");
   kinematics_workspace<double> ws(m);
   forward_kinematics(m, ws, m.default_coordinates());
@@ -117,21 +159,26 @@ inline index_t observed_marker(const std::vector<std::string>& names, const std:
     const double model_d = (model_point(p.first) - model_point(p.second)).norm();
     MBK_EXPECTS(model_d > 0, "measurement " + meas.name + " pair", p.first + " " + p.second, "expected distinct model markers");
     const std::string where = "measurement " + meas.name + " marker";
-    const auto a = observed.row(detail::observed_marker(names, p.first, where));
-    const auto b = observed.row(detail::observed_marker(names, p.second, where));
-    MBK_EXPECTS(a.allFinite() && b.allFinite(), "measurement " + meas.name + " pair", p.first + " " + p.second,
+    const double d = observed.distance(detail::observed_marker(names, p.first, where), detail::observed_marker(names, p.second, where));
+    MBK_EXPECTS(std::isfinite(d), "measurement " + meas.name + " pair", p.first + " " + p.second,
                 "expected both markers present in the static trial");
-    sum += (a - b).norm() / model_d;
+    sum += d / model_d;
   }
   return sum / static_cast<double>(meas.pairs.size());
+}
+
+/// `observed` holds the averaged static positions (rows in `names` order).
+[[nodiscard]] inline double measurement_factor(const model& m, const scale_measurement& meas, const std::vector<std::string>& names,
+                                               const RowsX3<double>& observed) {
+  return measurement_factor(m, meas, names, static_pose_distances{observed});
 }
 
 /// Per-body factors (one row per model body, ones where nothing applies) of a plan. Bodies the
 /// model does not have are skipped, as OpenSim's ScaleTool skips them (a generic setup lists
 /// patellae that Gait2354 lacks).
-[[nodiscard]] inline std::vector<Vector3d> compute_scale_factors(const model& m, const scaling_plan& plan,
-                                                                 const std::vector<std::string>& names,
-                                                                 const RowsX3<double>& observed) {
+template <observed_distances D>
+[[nodiscard]] std::vector<Vector3d> compute_scale_factors(const model& m, const scaling_plan& plan,
+                                                          const std::vector<std::string>& names, const D& observed) {
   std::vector<Vector3d> s(static_cast<std::size_t>(m.num_bodies()), Vector3d::Ones());
   for (const scaling_step step : plan.order) {
     if (step == scaling_step::measurements) {
@@ -148,6 +195,13 @@ inline index_t observed_marker(const std::vector<std::string>& names, const std:
     }
   }
   return s;
+}
+
+/// `observed` holds the averaged static positions (rows in `names` order).
+[[nodiscard]] inline std::vector<Vector3d> compute_scale_factors(const model& m, const scaling_plan& plan,
+                                                                 const std::vector<std::string>& names,
+                                                                 const RowsX3<double>& observed) {
+  return compute_scale_factors(m, plan, names, static_pose_distances{observed});
 }
 
 /// The model scaled by per-body factors (see the header comment). `mass`, when given, is the

@@ -11,11 +11,21 @@
 //   (Winter 2009, ch. 2: hip +30 .. -10 deg, knee flexion about 15 deg in loading response and
 //   60 deg in swing, ankle +10 .. -15 deg), arms swinging in opposition, pelvis rotation and
 //   list of a few degrees, vertical pelvis motion at twice the stride frequency;
-// - lean: reaching forward (trunk flexion 40 deg, shoulders 80 deg), 4 s cycle;
-// - bend: lifting a box from the floor with straight knees and putting it back (trunk flexion
-//   50 deg, hips 70 deg, knees 10 deg), 6 s cycle;
-// - squat / lift: squatting down to lift a box and drop it (knees 100 deg, hips 95 deg, ankles 25 deg
-//   dorsiflexion), 6 s cycle ("squat" without the box).
+// - lean: reaching forward (trunk inclined 43 deg, shoulders 80-85 deg), 4 s cycle;
+// - bend: lifting a box from the floor with straight knees and putting it back (trunk horizontal,
+//   hips 76 deg, knees 10 deg, the hips shifted back over slightly plantarflexed ankles), 6 s
+//   cycle;
+// - squat / lift: squatting down to lift a box and drop it (knees 100 deg, hips 95 deg, ankles 25
+//   deg dorsiflexion, trunk inclined 45 deg), 6 s cycle ("squat" without the box).
+// The lean, bend and squat postures are built from the segments' inclinations in the world
+// (sagittal_posture below), not joint by joint: the feet stay flat, the trunk's inclination is
+// shared between the pelvis and the lumbar spine with the lumbar spine leading early in the
+// movement and the pelvis late (the lumbopelvic rhythm: for a stoop to a horizontal trunk about
+// 30 deg lumbar flexion and 60 deg anterior pelvic tilt), and the hip, knee, ankle and lumbar
+// angles are the differences. Setting the joint angles directly with a level pelvis, as an
+// earlier version did, gave postures no one adopts (in the straight-knee bend the thighs pointed
+// 70 deg forward; in the squat the heels left the floor) and a ground truth with pelvis_tilt = 0
+// in every task, which an IK prior towards a level pelvis matched by construction.
 // Transitions use the raised cosine s(u) = (1 - cos(pi u)) / 2, whose velocity is zero at both
 // ends, so every curve is C1 and physiologically smooth. The pelvis translations are left at 0:
 // the caller places the body so that the feet stay on the floor (synth/subject.hpp), because
@@ -115,6 +125,34 @@ inline void both_sides(angles& a, const std::string& name, double right, double 
   a[name + "_l"] = left;
 }
 
+/// A sagittal posture at full depth, as inclinations in the world (degrees; rotations about the
+/// model's z axis, the built-in model's flexion axis: positive turns a segment's distal end
+/// forward, so a trunk or head leaning forward is negative and a shank whose knee is ahead of
+/// the ankle is negative).
+struct sagittal_posture {
+  double trunk;   ///< torso inclination
+  double lumbar;  ///< the lumbar spine's share of it (lumbar_extension); the pelvis tilts the rest
+  double thigh, shank;
+  double head;  ///< head inclination (the gaze follows the task)
+};
+
+/// The joint angles of `full` scaled to depth s in [0, 1]: segment inclinations grow with s,
+/// the lumbar share as sin(pi s / 2) (leading early, the pelvis late: the lumbopelvic rhythm),
+/// and each joint angle is the difference of the inclinations of its two segments (the joints
+/// share the z axis): hip = thigh - pelvis, knee = shank - thigh, ankle = -shank (the foot flat),
+/// lumbar_extension = trunk - pelvis, neck_flexion = head - trunk (positive: the head turned
+/// back relative to the trunk, i.e. extension in this model's geometry).
+inline void set_sagittal(angles& a, double s, const sagittal_posture& full) {
+  const double trunk = full.trunk * s, lumbar = full.lumbar * std::sin(0.5 * pi * s);
+  const double pelvis = trunk - lumbar, thigh = full.thigh * s, shank = full.shank * s;
+  a["pelvis_tilt"] = pelvis;
+  a["lumbar_extension"] = lumbar;
+  both_sides(a, "hip_flexion", thigh - pelvis, thigh - pelvis);
+  both_sides(a, "knee_angle", shank - thigh, shank - thigh);
+  both_sides(a, "ankle_angle", -shank, -shank);
+  a["neck_flexion"] = full.head * s - trunk;
+}
+
 /// Coordinate values (degrees) of a task at cycle phase in [0, 1).
 [[nodiscard]] inline angles pose_at(task t, double phase) {
   angles a;
@@ -144,40 +182,28 @@ inline void both_sides(angles& a, const std::string& name, double right, double 
     }
     case task::lean: {
       const double s = go_and_return(phase, 0.35);
-      a["lumbar_extension"] = -40.0 * s;
-      both_sides(a, "hip_flexion", 25.0 * s, 25.0 * s);
-      both_sides(a, "knee_angle", -8.0 * s, -8.0 * s);
-      both_sides(a, "ankle_angle", 4.0 * s, 4.0 * s);
+      set_sagittal(a, s, {-43.0, -22.0, 4.0, -4.0, -20.0});
       both_sides(a, "arm_flex", 85.0 * s, 80.0 * s);
       both_sides(a, "arm_add", -5.0, -5.0);
       both_sides(a, "elbow_flex", 15.0 + 5.0 * (1 - s), 15.0 + 5.0 * (1 - s));
-      a["neck_flexion"] = 10.0 * s;
       break;
     }
     case task::bend: {
       const double s = two_dips(phase);
-      a["lumbar_extension"] = -50.0 * s;
-      both_sides(a, "hip_flexion", 70.0 * s, 70.0 * s);
-      both_sides(a, "knee_angle", -10.0 * s, -10.0 * s);
-      both_sides(a, "ankle_angle", -8.0 * s, -8.0 * s);  // the hips go back: plantarflexion
-      both_sides(a, "arm_flex", 25.0 * s, 25.0 * s);
+      set_sagittal(a, s, {-90.0, -30.0, 16.0, 6.0, -55.0});
+      both_sides(a, "arm_flex", 80.0 * s, 80.0 * s);  // hanging towards the box
       both_sides(a, "arm_add", -10.0, -10.0);
       both_sides(a, "elbow_flex", 15.0, 15.0);
-      a["neck_flexion"] = -15.0 * s;  // looking up towards the box
       break;
     }
     case task::squat:
     case task::lift: {
       const double s = two_dips(phase);
-      a["lumbar_extension"] = -25.0 * s;
-      both_sides(a, "hip_flexion", 95.0 * s, 95.0 * s);
+      set_sagittal(a, s, {-45.0, -25.0, 75.0, -25.0, -20.0});
       both_sides(a, "hip_adduction", -8.0 * s, -8.0 * s);  // knees apart
-      both_sides(a, "knee_angle", -100.0 * s, -100.0 * s);
-      both_sides(a, "ankle_angle", 25.0 * s, 25.0 * s);
-      both_sides(a, "arm_flex", 35.0 * s, 35.0 * s);
+      both_sides(a, "arm_flex", 45.0 * s, 45.0 * s);       // hanging between the knees
       both_sides(a, "arm_add", -10.0, -10.0);
       both_sides(a, "elbow_flex", 15.0 + 10.0 * s, 15.0 + 10.0 * s);
-      a["neck_flexion"] = -10.0 * s;
       break;
     }
   }
