@@ -1,7 +1,8 @@
 // OpenCap's v0.3 marker augmenter, converted by tools/keras_to_mbk.py at build time, reproduces
 // Pose2Sim's own augmented files (../shared/data/pose2sim-demo/.../pose-3d/*_LSTM.trc, made with
 // TensorFlow from *_filt_butterworth.trc, height 1.72 m, mass 70 kg, feet on floor) to <= 1e-5 m
-// on every coordinate, through the library and through `mbk augment`; and the command's errors.
+// on every coordinate, through the library and through `mbk augment`; the command's errors; and
+// `mbk pipeline`'s augmentation stage (markers added, placed, used by IK).
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -10,7 +11,10 @@
 #include <fstream>
 #include <random>
 
+#include <nlohmann/json.hpp>
+
 #include "mbk/augment/augment.hpp"
+#include "mbk/io/atomic_file.hpp"
 #include "mbk/io/marker_augmenter.hpp"
 #include "mbk/io/trc.hpp"
 #include "support/nn_reference.hpp"
@@ -166,6 +170,49 @@ TEST_CASE("mbk augment: usage errors exit 2, data errors exit 1 with one line an
     for (const auto* r : {&missing_model, &no_knee_run, &bad_json})
       CHECK(std::count(r->err.begin(), r->err.end(), '\n') == 1);
     CHECK_FALSE(fs::exists(out));
+  }
+  fs::remove_all(dir);
+}
+
+#endif
+
+#ifdef MBK_CLI_PATH
+
+TEST_CASE("mbk pipeline's augmentation stage: OpenCap's markers added, placed on the scaled model and used by IK",
+          "[augment][opencap][cli][pipeline][shared]") {
+  MBK_REQUIRE_OPENCAP_MODELS();
+  const fs::path dir = mbk::test::temp_dir("augment-pipeline");
+  const fs::path trial = dir / "bend";
+  auto r = mbk::test::run_cli({"synth", "--out", trial.string(), "--task", "bend", "--duration", "3", "--no-masks", "--seed", "2"});
+  REQUIRE(r.status == 0);
+  const std::string models = "[\"" + (models_dir() / "lower").string() + "\", \"" + (models_dir() / "upper").string() + "\"]";
+  {
+    std::ofstream(dir / "aug.toml") << "[augmentation]\nmodel = " << models << "\n";
+  }
+  r = mbk::test::run_cli({"pipeline", trial.string(), "--config", (dir / "aug.toml").string()});
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.err, Catch::Contains("43 markers added"));
+  CHECK_THAT(r.err, Catch::Contains("43 augmented markers placed"));
+  // The augmented TRC (Pose2Sim's name) has the keypoints and OpenCap's markers, the latter on
+  // every frame where the keypoints are complete.
+  const MarkerTrajectory aug = mbk::io::read_trc(trial / "pose-3d" / "bend_filt_LSTM.trc");
+  REQUIRE(aug.markers() == 21 + 43);
+  index_t complete = 0;
+  for (index_t f = 0; f < aug.frames(); ++f) complete += aug.frame(f).allFinite() ? 1 : 0;
+  CHECK(complete > aug.frames() / 2);
+  // The joint angles of a stoop with and without the augmented markers: on this synthetic bend
+  // the augmented pelvis and trunk markers halve the hip flexion error of the keypoints alone
+  // (the keypoints' two hips lie on the pelvis tilt axis; docs/accuracy_diagnostics.md).
+  const auto with_aug = nlohmann::json::parse(mbk::io::read_file(trial / "accuracy.json"));
+  r = mbk::test::run_cli({"pipeline", trial.string()});
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.err, Catch::Contains("augmentation: skipped"));
+  const auto without = nlohmann::json::parse(mbk::io::read_file(trial / "accuracy.json"));
+  for (const char* c : {"hip_flexion_r", "hip_flexion_l"}) {
+    const double a = with_aug["joint_angle_rmse_deg"][c].get<double>(), k = without["joint_angle_rmse_deg"][c].get<double>();
+    CAPTURE(c, a, k);
+    CHECK(a < k);
   }
   fs::remove_all(dir);
 }

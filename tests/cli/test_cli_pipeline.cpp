@@ -126,6 +126,11 @@ TEST_CASE("mbk pipeline and mbk synth: usage errors exit 2, bad projects and con
   r = mbk::test::run_cli({"pipeline", (dir / "empty").string(), "--config", (dir / "filter.toml").string()});
   CHECK(r.status == 1);
   CHECK(r.err.find("kinetics.filter") != std::string::npos);
+  mbk::io::write_file_atomically(dir / "aug.toml", "[augmentation]\nmodel = 3\n");
+  r = mbk::test::run_cli({"pipeline", (dir / "empty").string(), "--config", (dir / "aug.toml").string()});
+  CHECK(r.status == 1);
+  CHECK(r.err.find("augmentation.model") != std::string::npos);
+  CHECK(r.err.find("expected a string or an array of strings") != std::string::npos);
   r = mbk::test::run_cli({"pipeline", "--print-config"});
   CHECK(r.status == 0);
   CHECK(r.out.find("cutoff_hz = 6") != std::string::npos);

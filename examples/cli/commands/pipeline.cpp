@@ -10,6 +10,7 @@
 // Without PROJECT_DIR the default capture (a squat-lift, seed 1) is synthesised into a temporary
 // folder first.
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -22,6 +23,8 @@
 #include "args.hpp"
 #include "command.hpp"
 #include "mbk/anthropometry/procedural_measure.hpp"
+#include "mbk/augment/augment.hpp"
+#include "mbk/io/marker_augmenter.hpp"
 #include "mbk/filter/butterworth.hpp"
 #include "mbk/filter/filtfilt.hpp"
 #include "mbk/io/calibration.hpp"
@@ -90,6 +93,25 @@ double estimate_height(const mbk::MarkerTrajectory& t) {
   if (h.empty()) return std::nan("");
   std::sort(h.begin(), h.end());
   return h[std::size_t(0.9 * double(h.size() - 1))];
+}
+
+/// The IK tasks: every model marker (keypoints weigh 1, the augmenters' markers
+/// cfg.augmented_marker_weight) and the configured priors.
+mbk::kinematics::ik_task_set ik_tasks(const mbk::kinematics::model& m, const mbk::pipeline::config& cfg,
+                                      const std::vector<std::string>& augmented) {
+  auto tasks = mbk::kinematics::all_markers_task_set(m);
+  const auto is_augmented = [&](const std::string& n) { return std::find(augmented.begin(), augmented.end(), n) != augmented.end(); };
+  const auto on_listed_body = [&](const std::string& n) {
+    if (cfg.augmented_bodies.empty()) return true;
+    const auto& body = m.bodies()[std::size_t(m.markers()[std::size_t(*m.find_marker(n))].body)].name;
+    return std::find(cfg.augmented_bodies.begin(), cfg.augmented_bodies.end(), body) != cfg.augmented_bodies.end();
+  };
+  std::erase_if(tasks.markers, [&](const auto& t) { return is_augmented(t.name) && !on_listed_body(t.name); });
+  for (auto& t : tasks.markers)
+    if (is_augmented(t.name)) t.weight = cfg.augmented_marker_weight;
+  if (cfg.pelvis_tilt_prior > 0) tasks.coordinates.push_back({"pelvis_tilt", cfg.pelvis_tilt_prior, std::nullopt});
+  if (cfg.lumbar_prior > 0) tasks.coordinates.push_back({"lumbar_extension", cfg.lumbar_prior, std::nullopt});
+  return tasks;
 }
 
 /// Per-coordinate RMSE and mean error (degrees for rotations) between two motions on common
@@ -203,9 +225,24 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     return "Butterworth order " + std::to_string(cfg.filter_order) + ", " + mbk::pipeline::fixed(cfg.cutoff_hz, 1) +
            " Hz, zero lag";
   });
+  std::vector<std::string> augmented;  // names of the augmenters' markers, in IK with the keypoints
   log.run("augmentation", [&] {
-    if (cfg.augmenter.empty()) return std::string("skipped (no [augmentation] model configured)");
-    return std::string("skipped (augmenter models are not wired into the pipeline yet)");
+    if (cfg.augmenters.empty()) return std::string("skipped (no [augmentation] model configured)");
+    std::vector<mbk::augment::marker_augmenter<float>> models;
+    for (const auto& dir : cfg.augmenters) models.push_back(mbk::io::read_marker_augmenter<float>(dir));
+    // The augmenters read the keypoints divided by the stature and take the mass as an input:
+    // the configured values, else the keypoints' head-to-floor estimate (the scaling refines the
+    // stature later) and OpenCap's 70 kg when no mass is known yet.
+    const double h = height > 0 ? height : estimate_height(filtered);
+    const double kg = mass > 0 ? mass : 70.0;
+    if (!(h > 1.0 && h < 2.5)) throw mbk::parse_error(project.string(), 0, "subject.height_m",
+                                                      "could not estimate the stature for the augmenter; set it in the config");
+    const auto before = filtered.markers();
+    filtered = mbk::augment::augment_trajectory<float>(filtered, models, {h, kg});
+    for (mbk::index_t k = before; k < filtered.markers(); ++k) augmented.push_back(filtered.marker_names()[std::size_t(k)]);
+    mbk::io::write_trc(project / "pose-3d" / (trial + "_filt_LSTM.trc"), filtered);
+    return std::to_string(models.size()) + " augmenter(s): " + std::to_string(augmented.size()) +
+           " markers added (stature " + mbk::pipeline::fixed(h, 3) + " m, mass " + mbk::pipeline::fixed(kg, 1) + " kg)";
   });
   log.run("scaling", [&] {
     if (!(height > 0)) height = estimate_height(filtered);
@@ -226,18 +263,24 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
       }
     }
     model.emplace(std::move(scaled.model));
+    std::string placed;
+    if (!augmented.empty()) {
+      // The augmenters' markers go where they sit on this subject (marker placement on the
+      // upright frames, the pose from the keypoints and the priors of the IK stage).
+      auto pose_tasks = ik_tasks(*model, cfg, {});
+      std::erase_if(pose_tasks.markers, [&](const auto& t) { return std::find(augmented.begin(), augmented.end(), t.name) != augmented.end(); });
+      model.emplace(mbk::pipeline::place_markers_over_frames(*model, filtered, scaled.static_frames, augmented, pose_tasks));
+      placed = "; " + std::to_string(augmented.size()) + " augmented markers placed";
+    }
     std::string factors;
     for (const char* b : {"pelvis", "femur_r", "tibia_r", "torso", "humerus_r", "ulna_r", "head"})
       if (const auto i = model->find_body(b)) factors += std::string(factors.empty() ? "" : ", ") + b + " " +
                                                          mbk::pipeline::fixed(scaled.factors[std::size_t(*i)].x(), 3);
     return "built-in model at " + mbk::pipeline::fixed(height, 3) + " m scaled to the " +
-           std::to_string(scaled.static_frames.size()) + " most upright frames (" + factors + ")";
+           std::to_string(scaled.static_frames.size()) + " most upright frames (" + factors + ")" + placed;
   });
   log.run("IK", [&] {
-    auto tasks = mbk::kinematics::all_markers_task_set(*model);
-    if (cfg.pelvis_tilt_prior > 0) tasks.coordinates.push_back({"pelvis_tilt", cfg.pelvis_tilt_prior, std::nullopt});
-    if (cfg.lumbar_prior > 0) tasks.coordinates.push_back({"lumbar_extension", cfg.lumbar_prior, std::nullopt});
-    const mbk::kinematics::ik_solver solver(*model, tasks, filtered.marker_names());
+    const mbk::kinematics::ik_solver solver(*model, ik_tasks(*model, cfg, augmented), filtered.marker_names());
     mbk::kinematics::ik_options io;
     io.accuracy = cfg.ik_accuracy;
     const auto traj = mbk::kinematics::solve_trajectory(solver, filtered, 0, filtered.frames() - 1, io);

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "mbk/core/error.hpp"
 
@@ -32,7 +33,11 @@ struct config {
   int filter_order = 4;                ///< overall (order/2 forward and backward)
   double cutoff_hz = 6;
   // [augmentation]
-  std::string augmenter;  ///< folder of an OpenCap marker augmenter (mbk model format); empty: skip
+  /// Folders of marker augmenters (mbk model format, e.g. OpenCap's lower- and upper-body v0.3
+  /// models converted by tools/keras_to_mbk.py), run in order; empty: the stage is skipped.
+  std::vector<std::string> augmenters;
+  double augmented_marker_weight = 1;  ///< IK weight of each augmented marker (keypoints: 1)
+  std::vector<std::string> augmented_bodies;  ///< bodies whose augmented markers enter IK; empty: all
   // [subject]
   double height_m = 0;  ///< 0: estimated from the keypoints
   double mass_kg = 0;   ///< 0: estimated from the body volume
@@ -94,6 +99,25 @@ inline void read_string(const std::string& file, const toml::table& t, const std
   out = *v;
 }
 
+/// A string or an array of strings.
+inline void read_strings(const std::string& file, const toml::table& t, const std::string& section, const char* key,
+                         std::vector<std::string>& out) {
+  const toml::node* n = t.get(key);
+  if (!n) return;
+  out.clear();
+  if (const auto v = n->value<std::string>()) {
+    out.push_back(*v);
+    return;
+  }
+  const toml::array* a = n->as_array();
+  if (!a) fail(file, *n, section + "." + key, "expected a string or an array of strings");
+  for (const auto& e : *a) {
+    const auto v = e.value<std::string>();
+    if (!v) fail(file, e, section + "." + key, "expected an array of strings");
+    out.push_back(*v);
+  }
+}
+
 inline void only_keys(const std::string& file, const toml::table& t, const std::string& section,
                       std::initializer_list<std::string_view> keys) {
   for (const auto& [k, n] : t) {
@@ -145,8 +169,10 @@ inline void only_keys(const std::string& file, const toml::table& t, const std::
       if (c.filter_order % 2 != 0) fail(file, *t->get("order"), "filtering.order", "expected an even overall order");
       read_number(file, *t, section, "cutoff_hz", c.cutoff_hz, 0.01, 500);
     } else if (section == "augmentation") {
-      only_keys(file, *t, section, {"model"});
-      read_string(file, *t, section, "model", c.augmenter);
+      only_keys(file, *t, section, {"model", "marker_weight", "bodies"});
+      read_strings(file, *t, section, "bodies", c.augmented_bodies);
+      read_strings(file, *t, section, "model", c.augmenters);
+      read_number(file, *t, section, "marker_weight", c.augmented_marker_weight, 0, 1e3);
     } else if (section == "subject") {
       only_keys(file, *t, section, {"height_m", "mass_kg", "sex"});
       read_number(file, *t, section, "height_m", c.height_m, 0, 2.5);
@@ -202,7 +228,12 @@ order = 4                     # overall order: order/2 forward and backward (Pos
 cutoff_hz = 6                 # low-pass cut-off (the method: 4th order, 6 Hz)
 
 [augmentation]
-# model = "path/to/augmenter" # an OpenCap marker augmenter in mbk's model format; unset: skipped
+# Marker augmenters (mbk's model format: tools/keras_to_mbk.py converts OpenCap's Keras
+# models) run in order on the filtered keypoints; their markers are placed on the scaled model
+# from the upright frames and join the keypoints in IK. Unset: the stage is skipped.
+# model = ["path/to/v0.3_lower", "path/to/v0.3_upper"]   # a folder or an array of folders
+marker_weight = 1             # IK weight of each augmented marker (each keypoint weighs 1)
+# bodies = ["pelvis", "torso"] # only the augmented markers on these model bodies enter IK; unset: all
 
 [subject]
 height_m = 0                  # 0: estimated from the keypoints (head top to the floor)

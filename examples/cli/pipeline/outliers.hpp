@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "mbk/core/marker_trajectory.hpp"
+#include "mbk/core/median.hpp"
 
 namespace mbk::pipeline {
 
@@ -28,12 +29,7 @@ struct spike_options {
 };
 
 namespace detail::spikes {
-inline double median(std::vector<double>& v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  if (v.size() % 2 == 1) return *mid;
-  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
-}
+inline double median(std::vector<double>& v) { return median_in_place(v); }
 }  // namespace detail::spikes
 
 /// Sets the rejected samples of `t` to NaN (see the file comment); returns how many.

@@ -21,6 +21,8 @@
 #include <vector>
 
 #include "mbk/core/marker_trajectory.hpp"
+#include "mbk/core/median.hpp"
+#include "mbk/kinematics/inverse_kinematics.hpp"
 #include "mbk/kinematics/builtin_model.hpp"
 #include "mbk/kinematics/scaling.hpp"
 
@@ -80,6 +82,54 @@ struct scaled_model {
                                                    kinematics::median_distances_over_frames{t, frames});
   auto m = kinematics::scale_model(generic, factors);
   return {std::move(m), std::move(factors), std::move(frames)};
+}
+
+/// OpenSim's marker placement (MarkerPlacer) for a trial in which the subject moves: the model
+/// markers named in `movable` (e.g. an augmenter's) go where the trial puts them in `frames`.
+/// Per frame the pose is IK on `pose_tasks` (the keypoints, which the scaling fitted the
+/// segments to), each movable marker's observation is expressed in its body's frame there, and
+/// its new location is the component-wise median of those body-frame locations over the frames:
+/// a marker rigid to its body keeps its body-frame location whatever the pose, so this works on
+/// a walk, where the median of world positions mixes instants (see the scaling above).
+/// Markers never observed keep their place.
+[[nodiscard]] inline kinematics::model place_markers_over_frames(const kinematics::model& m, const MarkerTrajectory& t,
+                                                                 const std::vector<index_t>& frames,
+                                                                 const std::vector<std::string>& movable,
+                                                                 const kinematics::ik_task_set& pose_tasks) {
+  const kinematics::ik_solver solver(m, pose_tasks, t.marker_names());
+  kinematics::ik_workspace w(solver);
+  const double unit = kinematics::metres_per_unit(t.units());
+  std::vector<std::vector<Vector3d>> local(movable.size());
+  std::vector<index_t> column(movable.size()), body(movable.size());
+  for (std::size_t i = 0; i < movable.size(); ++i) {
+    const auto c = t.marker_index(movable[i]);
+    const auto k = m.find_marker(movable[i]);
+    MBK_EXPECTS(c && k, "marker placement", movable[i], "expected a marker of both the model and the trial");
+    column[i] = *c;
+    body[i] = m.markers()[static_cast<std::size_t>(*k)].body;
+  }
+  RowsX3<double> obs;
+  for (index_t f : frames) {
+    obs = t.frame(f) * unit;
+    const auto rep = kinematics::solve_frame(solver, w, obs);
+    if (rep.status == kinematics::ik_status::no_markers || rep.status == kinematics::ik_status::failed) continue;
+    kinematics::forward_kinematics(m, w.kin, w.q);
+    for (std::size_t i = 0; i < movable.size(); ++i)
+      if (obs.row(column[i]).allFinite())
+        local[i].push_back(w.kin.body_pose[static_cast<std::size_t>(body[i])].inverse() * Vector3d(obs.row(column[i]).transpose()));
+  }
+  std::vector<kinematics::marker> markers = m.markers();
+  for (std::size_t i = 0; i < movable.size(); ++i) {
+    if (local[i].empty()) continue;
+    Vector3d med;
+    for (int a = 0; a < 3; ++a) {
+      std::vector<double> v;
+      for (const auto& x : local[i]) v.push_back(x[a]);
+      med[a] = median_in_place(v);
+    }
+    markers[static_cast<std::size_t>(*m.find_marker(movable[i]))].location = med;
+  }
+  return m.with_markers(std::move(markers));
 }
 
 /// Head keypoint above the lowest foot keypoint of a model in its default (standing) pose, m.

@@ -37,6 +37,7 @@
 #include "mbk/core/eigen_types.hpp"
 #include "mbk/core/error.hpp"
 #include "mbk/core/marker_trajectory.hpp"
+#include "mbk/core/median.hpp"
 #include "mbk/kinematics/forward_kinematics.hpp"
 #include "mbk/kinematics/inverse_kinematics.hpp"
 #include "mbk/kinematics/model.hpp"
@@ -131,11 +132,7 @@ struct median_distances_over_frames {
       const auto x = trial.frame(f);
       if (x.row(a).allFinite() && x.row(b).allFinite()) d.push_back(unit * (x.row(a) - x.row(b)).norm());
     }
-    if (d.empty()) return std::numeric_limits<double>::quiet_NaN();
-    const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
-    std::nth_element(d.begin(), mid, d.end());
-    if (d.size() % 2) return *mid;
-    return 0.5 * (*mid + *std::max_element(d.begin(), mid));
+    return median_in_place(d);  // NaN when no frame has both
   }
 };
 

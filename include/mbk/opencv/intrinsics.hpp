@@ -31,6 +31,7 @@
 
 #include "mbk/calibration/chessboard.hpp"
 #include "mbk/camera/pinhole_camera.hpp"
+#include "mbk/core/median.hpp"
 #include "mbk/core/result.hpp"
 #include "mbk/opencv/convert.hpp"
 
@@ -87,13 +88,7 @@ enum class intrinsics_status {
 };
 
 namespace detail {
-[[nodiscard]] inline double median(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  if (v.size() % 2) return *mid;
-  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
-}
+[[nodiscard]] inline double median(std::vector<double> v) { return median_in_place(v); }
 }  // namespace detail
 
 /// Calibrates one camera from planar point views of images of `image_size` (width, height)
