@@ -280,3 +280,48 @@ TEST_CASE("mass_properties_by_label sums each labelled closed part", "[mesh][mas
   label[0] = 2;
   CHECK_THROWS_AS(mass_properties_by_label(m.vertices, m.faces, label, 2), mbk::invalid_argument);
 }
+
+TEST_CASE("mass_properties_by_label: a small part far from the others keeps its second moment", "[mesh][mass]") {
+  // Each part's sums are taken about a vertex of its own: about a point 1e3 sizes away the
+  // parallel-axis step would subtract numbers 1e6 times the result (~1e-10 relative left).
+  const auto seed = GENERATE(take(5, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  const Eigen::Vector3d size(test::uniform(rng, 0.5, 1), test::uniform(rng, 0.5, 1), test::uniform(rng, 0.5, 1));
+  const Eigen::Matrix3d R = test::random_rotation(rng);
+  const auto far = test::transformed(make_box<double>(size), R, 1e3 * test::random_vector(rng, -1, 1).normalized());
+  const auto m = test::merged(make_icosphere(1.0, 2), far);
+  std::vector<index_t> label(m.faces.size(), 0);
+  std::fill(label.end() - 12, label.end(), 1);
+  const auto parts = mass_properties_by_label(m.vertices, m.faces, label, 2);
+  const double V = size.prod();
+  CHECK_THAT(parts[1].volume, WithinRel(V, 1e-13));
+  const Eigen::Matrix3d S = R * (V / 12 * size.cwiseProduct(size)).asDiagonal() * R.transpose();
+  CHECK_THAT(parts[1].second_moment, test::IsNear(S, 1e-13));
+}
+
+TEST_CASE("volume_integrals::add_faces (two faces per SIMD register) equals add() face by face", "[mesh][mass][property]") {
+  // The same sums in another order: volume, centroid and second moment to rounding, for even
+  // and odd face counts (the last face of an odd count goes through add()).
+  const auto seed = GENERATE(take(10, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  const auto m = test::transformed(make_torus(1.0, test::uniform(rng, 0.2, 0.6), 24 + static_cast<index_t>(rng() % 9), 9),
+                                   test::random_rotation(rng), test::random_vector(rng, -10, 10));
+  for (const index_t n : {m.face_count(), m.face_count() - 1, index_t{1}, index_t{0}}) {
+    CAPTURE(n);
+    volume_integrals<double> one(m.vertices[0]), batch(m.vertices[0]);
+    for (index_t f = 0; f < n; ++f) {
+      const auto& t = m.faces[static_cast<std::size_t>(f)];
+      one.add(m.vertices[static_cast<std::size_t>(t[0])], m.vertices[static_cast<std::size_t>(t[1])],
+              m.vertices[static_cast<std::size_t>(t[2])]);
+    }
+    batch.add_faces(m.vertices, m.faces, n, [](index_t f) { return f; });
+    CHECK_THAT(batch.signed_volume(), WithinAbs(one.signed_volume(), 1e-14 * std::abs(one.signed_volume()) + 1e-300));
+    if (n < m.face_count()) continue;  // an open surface's centroid and moments are not the solid's
+    const auto a = one.properties(), b = batch.properties();
+    CHECK_THAT(b.volume, WithinRel(a.volume, 1e-13));
+    CHECK_THAT(b.centroid, test::IsNear(a.centroid, 1e-13));
+    CHECK_THAT(b.second_moment, test::IsNear(a.second_moment, 1e-12));
+  }
+}

@@ -420,6 +420,55 @@ TEST_CASE("cutting a torus through its equator caps the annulus: parts closed, o
   CHECK_THAT(total, WithinRel(signed_volume(m.vertices, m.faces), 1e-12));
 }
 
+TEST_CASE("connected_components with the uncut faces united beforehand equals the full union", "[mesh][split][property]") {
+  // Three legs, each cut by planes on a subset of its faces (some sharing faces, some missing
+  // the leg): the faces outside every subset are united once (unite_fixed_faces), and after the
+  // cuts the components from that union are those of the whole cut mesh, numbering included.
+  const auto seed = GENERATE(take(10, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  auto m = make_cylinder(0.1, 1.0, 24, 10);
+  for (int leg = 1; leg < 3; ++leg)
+    m = test::merged(m, test::transformed(make_cylinder(0.08, 1.0, 20, 10), test::random_rotation(rng) * 0.1 + Eigen::Matrix3d::Identity() * 0.9,
+                                          Eigen::Vector3d(0.4 * leg, 0, 0)));
+  // Subsets: the faces with a vertex in a horizontal band, one band per cut.
+  std::vector<std::vector<index_t>> subsets;
+  std::vector<double> heights;
+  for (int c = 0; c < 4; ++c) {
+    const double z = test::uniform(rng, 0.15, 0.85);
+    heights.push_back(z);
+    auto& s = subsets.emplace_back();
+    for (index_t f = 0; f < m.face_count(); ++f)
+      for (index_t v : m.faces[static_cast<std::size_t>(f)])
+        if (std::abs(m.vertices[static_cast<std::size_t>(v)].z() - z) < 0.15) {
+          s.push_back(f);
+          break;
+        }
+  }
+  std::vector<index_t> changing;
+  for (const auto& s : subsets) changing.insert(changing.end(), s.begin(), s.end());
+  const fixed_face_union uncut = unite_fixed_faces(m.faces, m.vertex_count(), changing);
+  REQUIRE(!uncut.other_faces.empty());
+  REQUIRE(static_cast<index_t>(uncut.other_faces.size()) < m.face_count());  // some faces united beforehand
+  plane_section<double> section;
+  for (std::size_t c = 0; c < subsets.size(); ++c) {
+    // Each cut also sees the faces earlier cuts appended (as measure() gives them).
+    std::vector<index_t> faces = subsets[c];
+    for (index_t f = uncut.face_count; f < m.face_count(); ++f) faces.push_back(f);
+    const plane<double> pl({0, 0, heights[c]}, test::random_vector(rng, -0.2, 0.2) + Eigen::Vector3d::UnitZ());
+    const auto st = cut_in_place(m, pl, cut_selection<double>::all(), section, faces);
+    CHECK((st == mesh_status::ok || st == mesh_status::empty));
+  }
+  REQUIRE(check_closed_manifold(m.faces, m.vertex_count()).ok());
+  const auto full = connected_components(m.faces, m.vertex_count());
+  mesh_components fast;
+  connected_components(m.faces, m.vertex_count(), uncut, fast);
+  CHECK(full.count >= 3);
+  CHECK(fast.count == full.count);
+  CHECK(fast.face_component == full.face_component);
+  CHECK(fast.vertex_component == full.vertex_component);
+}
+
 TEST_CASE("cut_in_place on a face subset: a local cut, the rest of the mesh untouched", "[mesh][split]") {
   // Two legs; the subset holds the faces of the second one, so the plane cuts only it even
   // without a selection point, and the first leg's faces keep their indices and contents.

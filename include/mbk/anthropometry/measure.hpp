@@ -26,6 +26,7 @@
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <span>
 #include <string>
@@ -48,7 +49,7 @@ namespace mbk::anthropometry {
 /// The definitions resolved against one body model.
 struct plan {
   definitions defs;
-  index_t vertex_count = 0, joint_count = 0;
+  index_t vertex_count = 0, face_count = 0, joint_count = 0;
   struct circumference {
     std::string name;
     resolved_point through;
@@ -81,6 +82,9 @@ struct plan {
   std::vector<index_t> torso, left_arm, right_arm;  ///< segment indices
   index_t height = -1;       ///< length index
   index_t gas_segment = -1;  ///< segment index, -1 none
+  /// The faces that no boundary cut sees (outside every boundary's subset) united once: they are
+  /// never cut, so per call only the faces of the subsets and those the cuts append are united.
+  mesh::fixed_face_union uncut;
 };
 
 namespace detail {
@@ -167,6 +171,7 @@ template <mesh::PointRange RestVertices, mesh::TriangleRange Faces, mesh::PointR
   plan p;
   p.defs = defs;
   p.vertex_count = mesh::count_of(rest_v);
+  p.face_count = mesh::count_of(faces);
   p.joint_count = mesh::count_of(rest_j);
   MBK_EXPECTS(static_cast<index_t>(names.joints.size()) == p.joint_count, "joint names", names.joints.size(),
               "expected one name per rest joint");
@@ -241,6 +246,18 @@ template <mesh::PointRange RestVertices, mesh::TriangleRange Faces, mesh::PointR
   p.height = detail::find_name(length_names, defs.height);
   MBK_EXPECTS(p.height >= 0, "height length", defs.height, "expected a length of the definitions");
   p.gas_segment = defs.gas_segment.empty() ? -1 : detail::find_name(segment_names, defs.gas_segment);
+  std::vector<index_t> cut_faces;  // those of every subset; all faces when a subset is the whole mesh
+  for (const auto& b : p.boundaries) {
+    if (b.faces.empty()) {
+      cut_faces.resize(static_cast<std::size_t>(p.face_count));
+      std::iota(cut_faces.begin(), cut_faces.end(), index_t{0});
+      break;
+    }
+    cut_faces.insert(cut_faces.end(), b.faces.begin(), b.faces.end());
+  }
+  std::sort(cut_faces.begin(), cut_faces.end());
+  cut_faces.erase(std::unique(cut_faces.begin(), cut_faces.end()), cut_faces.end());
+  p.uncut = mesh::unite_fixed_faces(faces, p.vertex_count, cut_faces);
   return p;
 }
 
@@ -317,6 +334,7 @@ template <mesh::PointRange Vertices, mesh::TriangleRange Faces, mesh::PointRange
                                    const weight_options& weight_opt, measure_workspace& ws) {
   MBK_EXPECTS(mesh::count_of(vertices) == p.vertex_count, "vertices", mesh::count_of(vertices),
               "expected the plan's vertex count");
+  MBK_EXPECTS(mesh::count_of(faces) == p.face_count, "faces", mesh::count_of(faces), "expected the plan's face count");
   MBK_EXPECTS(mesh::count_of(joints) == p.joint_count, "joints", mesh::count_of(joints), "expected the plan's joint count");
   measurements out;
   auto joint = [&](index_t j) { return mesh::point_at<double>(joints, j); };
@@ -367,6 +385,7 @@ template <mesh::PointRange Vertices, mesh::TriangleRange Faces, mesh::PointRange
 
   // Segments: cut along each boundary, then the closed parts.
   ws.appended.clear();
+  bool whole_mesh_cut = false;  // a fallback cut may have cut any face
   for (std::size_t i = 0; i < p.boundaries.size(); ++i) {
     const auto& b = p.boundaries[i];
     const Vector3d centre = joint(b.joint);
@@ -400,12 +419,16 @@ template <mesh::PointRange Vertices, mesh::TriangleRange Faces, mesh::PointRange
                                  std::span<const index_t>(ws.vertices));
     if (st == mesh::mesh_status::empty && !ws.faces.empty()) {
       st = mesh::cut_in_place(ws.mesh, pl, selection, ws.section);
-      appended.whole_mesh = true;
+      appended.whole_mesh = whole_mesh_cut = true;
     }
     if (st != mesh::mesh_status::ok) out.warnings.push_back(b.name + " boundary: " + mesh::to_string(st));
     ws.appended.push_back(appended);
   }
-  mesh::connected_components(ws.mesh.faces, ws.mesh.vertex_count(), ws.components);
+  if (whole_mesh_cut) {
+    mesh::connected_components(ws.mesh.faces, ws.mesh.vertex_count(), ws.components);
+  } else {
+    mesh::connected_components(ws.mesh.faces, ws.mesh.vertex_count(), p.uncut, ws.components);
+  }
   const auto& comp = ws.components;
   const auto parts = mesh::mass_properties_by_label(ws.mesh.vertices, ws.mesh.faces, comp.face_component, comp.count);
   out.volume_m3 = 0;

@@ -21,6 +21,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include "mbk/core/eigen_types.hpp"
@@ -79,6 +80,50 @@ class volume_integrals {
     }
   }
 
+  /// Adds the faces face_at(k), k in [0, n), of (vertices, faces): add() on each, but for
+  /// double sums two faces at a time in the two lanes of a SIMD register (structure of arrays:
+  /// one register per coordinate and per sum, all ten sums held in registers, no branch per
+  /// face), the lanes summed at the end: the same sums in another order, the results differ from
+  /// add()'s in the last bits only. GCC / Clang vector extensions: Eigen's fixed-size arrays
+  /// compiled to code twice as slow here (GCC 12, SSE2).
+  template <PointRange Vertices, TriangleRange Faces, class FaceAt>
+  void add_faces(const Vertices& vertices, const Faces& faces, index_t n, FaceAt face_at) {
+    index_t k = 0;
+#if defined(__GNUC__)
+    if constexpr (std::is_same_v<S, double>) {
+      using L = double __attribute__((vector_size(16)));
+      L v6{}, mx{}, my{}, mz{}, cxx{}, cyy{}, czz{}, cxy{}, cyz{}, czx{};
+      const L rx = {ref_[0], ref_[0]}, ry = {ref_[1], ref_[1]}, rz = {ref_[2], ref_[2]};
+      for (; k + 2 <= n; k += 2) {
+        const auto t = triangle_at(faces, face_at(k)), u = triangle_at(faces, face_at(k + 1));
+        const Vec3<S> a0 = point_at<S>(vertices, t[0]), b0 = point_at<S>(vertices, t[1]), c0 = point_at<S>(vertices, t[2]);
+        const Vec3<S> a1 = point_at<S>(vertices, u[0]), b1 = point_at<S>(vertices, u[1]), c1 = point_at<S>(vertices, u[2]);
+        const L ax = L{a0[0], a1[0]} - rx, ay = L{a0[1], a1[1]} - ry, az = L{a0[2], a1[2]} - rz;
+        const L bx = L{b0[0], b1[0]} - rx, by = L{b0[1], b1[1]} - ry, bz = L{b0[2], b1[2]} - rz;
+        const L cx = L{c0[0], c1[0]} - rx, cy = L{c0[1], c1[1]} - ry, cz = L{c0[2], c1[2]} - rz;
+        const L d = ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
+        const L sx = ax + bx + cx, sy = ay + by + cy, sz = az + bz + cz;
+        v6 += d;
+        mx += d * sx, my += d * sy, mz += d * sz;
+        cxx += d * (ax * ax + bx * bx + cx * cx + sx * sx);
+        cyy += d * (ay * ay + by * by + cy * cy + sy * sy);
+        czz += d * (az * az + bz * bz + cz * cz + sz * sz);
+        cxy += d * (ax * ay + bx * by + cx * cy + sx * sy);
+        cyz += d * (ay * az + by * bz + cy * cz + sy * sz);
+        czx += d * (az * ax + bz * bx + cz * cx + sz * sx);
+      }
+      v6_ += v6[0] + v6[1];
+      m24_ += Vec3<S>(mx[0] + mx[1], my[0] + my[1], mz[0] + mz[1]);
+      const L c[6] = {cxx, cyy, czz, cxy, cyz, czx};
+      for (int i = 0; i < 6; ++i) c120_[i] += c[i][0] + c[i][1];
+    }
+#endif
+    for (; k < n; ++k) {  // the remainder, and every face for other scalar types
+      const auto t = triangle_at(faces, face_at(k));
+      add(point_at<S>(vertices, t[0]), point_at<S>(vertices, t[1]), point_at<S>(vertices, t[2]));
+    }
+  }
+
   /// Adds another set of sums taken about the same reference point.
   void merge(const volume_integrals& o) {
     v6_ += o.v6_;
@@ -126,10 +171,7 @@ template <PointRange Vertices, TriangleRange Faces>
   using S = accumulator_t<point_scalar_t<Vertices>>;
   const index_t nf = count_of(faces);
   volume_integrals<S> acc(nf > 0 ? point_at<S>(vertices, triangle_at(faces, 0)[0]) : Vec3<S>::Zero());
-  for (index_t f = 0; f < nf; ++f) {
-    const auto t = triangle_at(faces, f);
-    acc.add(point_at<S>(vertices, t[0]), point_at<S>(vertices, t[1]), point_at<S>(vertices, t[2]));
-  }
+  acc.add_faces(vertices, faces, nf, [](index_t f) { return f; });
   return acc;
 }
 }  // namespace detail
@@ -198,20 +240,30 @@ template <PointRange Vertices, TriangleRange Faces, std::ranges::random_access_r
   const index_t nf = count_of(faces);
   MBK_EXPECTS(static_cast<index_t>(std::ranges::size(label)) == nf, "labels", std::ranges::size(label),
               "expected one label per face");
-  const Vec3<S> ref = nf > 0 ? point_at<S>(vertices, triangle_at(faces, 0)[0]) : Vec3<S>::Zero();
-  std::vector<volume_integrals<S>> acc(static_cast<std::size_t>(parts), volume_integrals<S>(ref));
+  // The faces grouped by part (a counting sort), so that each part's sums run over a list with
+  // one accumulator (volume_integrals::add_faces) instead of a per-face jump between parts, each
+  // about a vertex of its own part: a reference far from a small part would leave its second
+  // moment about the centroid to a difference of large numbers (the parallel-axis step).
   const auto lb = std::ranges::begin(label);
+  std::vector<index_t> start(static_cast<std::size_t>(parts) + 1, 0);
   for (index_t f = 0; f < nf; ++f) {
     const auto l = static_cast<index_t>(lb[f]);
     if (l < 0) continue;
     MBK_EXPECTS(l < parts, "label", l, "expected < parts");
-    const auto t = triangle_at(faces, f);
-    acc[static_cast<std::size_t>(l)].add(point_at<S>(vertices, t[0]), point_at<S>(vertices, t[1]),
-                                         point_at<S>(vertices, t[2]));
+    ++start[static_cast<std::size_t>(l) + 1];
   }
+  for (std::size_t l = 0; l < static_cast<std::size_t>(parts); ++l) start[l + 1] += start[l];
+  std::vector<index_t> grouped(static_cast<std::size_t>(start.back())), fill(start.begin(), start.end() - 1);
+  for (index_t f = 0; f < nf; ++f)
+    if (const auto l = static_cast<index_t>(lb[f]); l >= 0) grouped[static_cast<std::size_t>(fill[static_cast<std::size_t>(l)]++)] = f;
   std::vector<solid_properties<T>> out;
-  out.reserve(acc.size());
-  for (const auto& a : acc) out.push_back(a.template properties<T>());
+  out.reserve(static_cast<std::size_t>(parts));
+  for (std::size_t l = 0; l < static_cast<std::size_t>(parts); ++l) {
+    const index_t* first = grouped.data() + start[l];
+    volume_integrals<S> acc(start[l + 1] > start[l] ? point_at<S>(vertices, triangle_at(faces, first[0])[0]) : Vec3<S>::Zero());
+    acc.add_faces(vertices, faces, start[l + 1] - start[l], [first](index_t k) { return first[k]; });
+    out.push_back(acc.template properties<T>());
+  }
   return out;
 }
 

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <numeric>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -179,41 +180,35 @@ struct mesh_components {
   std::vector<index_t> union_find;        ///< scratch of connected_components (kept for reuse)
 };
 
-/// connected_components into `out`, reusing its buffers (no allocation once they are large
-/// enough: the per-frame form for a mesh measured again and again).
-template <TriangleRange Faces>
-void connected_components(const Faces& faces, index_t vertex_count, mesh_components& out) {
-  MBK_EXPECTS(vertex_count >= 0, "vertex_count", vertex_count, "expected >= 0");
-  const index_t nf = count_of(faces);
-  // Union-find over vertices with path halving; each face unites its three vertices; a root is
-  // the smallest vertex of its set.
-  auto& parent = out.union_find;
-  parent.resize(static_cast<std::size_t>(vertex_count));
-  std::iota(parent.begin(), parent.end(), index_t{0});
-  auto find = [&](index_t v) {
-    while (parent[static_cast<std::size_t>(v)] != v) {
-      auto& p = parent[static_cast<std::size_t>(v)];
-      p = parent[static_cast<std::size_t>(p)];
-      v = p;
-    }
-    return v;
-  };
-  auto unite = [&](index_t a, index_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-  };
-  for (index_t f = 0; f < nf; ++f) {
-    const auto t = triangle_at(faces, f);
-    for (index_t v : t) MBK_EXPECTS(v >= 0 && v < vertex_count, "face vertex index", v, "expected in [0, vertex_count)");
-    unite(t[0], t[1]);
-    unite(t[1], t[2]);
+namespace detail {
+// Union-find over vertices with path halving; each face unites its three vertices; a root is
+// the smallest vertex of its set, so parent[v] <= v throughout.
+inline index_t find_root(std::vector<index_t>& parent, index_t v) {
+  while (parent[static_cast<std::size_t>(v)] != v) {
+    auto& p = parent[static_cast<std::size_t>(v)];
+    p = parent[static_cast<std::size_t>(p)];
+    v = p;
   }
-  // Flatten: parent[v] = root of v. Roots are smaller than the vertices below them, so one pass
-  // in increasing order finds every parent already flat.
+  return v;
+}
+template <TriangleRange Faces>
+void unite_face(std::vector<index_t>& parent, const Faces& faces, index_t f, index_t vertex_count) {
+  const auto t = triangle_at(faces, f);
+  for (index_t v : t) MBK_EXPECTS(v >= 0 && v < vertex_count, "face vertex index", v, "expected in [0, vertex_count)");
+  for (int e = 0; e < 2; ++e) {
+    const index_t a = find_root(parent, t[static_cast<std::size_t>(e)]), b = find_root(parent, t[static_cast<std::size_t>(e) + 1]);
+    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+  }
+}
+/// Flattens out.union_find (parent[v] = root of v: roots are smaller than the vertices below
+/// them, so one pass in increasing order finds every parent already flat) and numbers the
+/// components in the order of their first face.
+template <TriangleRange Faces>
+void number_components(const Faces& faces, index_t vertex_count, mesh_components& out) {
+  auto& parent = out.union_find;
+  const index_t nf = count_of(faces);
   for (std::size_t v = 0; v < parent.size(); ++v) parent[v] = parent[static_cast<std::size_t>(parent[v])];
-  // Number the roots in the order of their first face; vertex_component doubles as the label
-  // of each root (-1: not yet numbered).
+  // vertex_component doubles as the label of each root (-1: not yet numbered).
   out.count = 0;
   out.face_component.resize(static_cast<std::size_t>(nf));
   out.vertex_component.assign(static_cast<std::size_t>(vertex_count), -1);
@@ -226,6 +221,71 @@ void connected_components(const Faces& faces, index_t vertex_count, mesh_compone
   // Then every vertex takes its root's label (unused vertices are roots of their own, -1).
   for (std::size_t v = 0; v < parent.size(); ++v)
     out.vertex_component[v] = out.vertex_component[static_cast<std::size_t>(parent[v])];
+}
+}  // namespace detail
+
+/// connected_components into `out`, reusing its buffers (no allocation once they are large
+/// enough: the per-frame form for a mesh measured again and again).
+template <TriangleRange Faces>
+void connected_components(const Faces& faces, index_t vertex_count, mesh_components& out) {
+  MBK_EXPECTS(vertex_count >= 0, "vertex_count", vertex_count, "expected >= 0");
+  auto& parent = out.union_find;
+  parent.resize(static_cast<std::size_t>(vertex_count));
+  std::iota(parent.begin(), parent.end(), index_t{0});
+  for (index_t f = 0; f < count_of(faces); ++f) detail::unite_face(parent, faces, f, vertex_count);
+  detail::number_components(faces, vertex_count, out);
+}
+
+/// The vertices of a mesh united through the faces that stay fixed from frame to frame (e.g. all
+/// but those a plane cut may replace), prepared once so that connected_components() per frame
+/// unites only the others.
+struct fixed_face_union {
+  std::vector<index_t> root;         ///< per vertex of the prepared mesh: its set's smallest vertex
+  std::vector<index_t> other_faces;  ///< the faces that are not fixed, increasing
+  index_t face_count = 0;            ///< of the prepared mesh
+};
+
+/// The union of the faces of the mesh other than `changing_faces` (indices in [0, face count)).
+template <TriangleRange Faces>
+[[nodiscard]] fixed_face_union unite_fixed_faces(const Faces& faces, index_t vertex_count,
+                                                 std::span<const index_t> changing_faces) {
+  MBK_EXPECTS(vertex_count >= 0, "vertex_count", vertex_count, "expected >= 0");
+  fixed_face_union u;
+  u.face_count = count_of(faces);
+  std::vector<char> changing(static_cast<std::size_t>(u.face_count), 0);
+  for (index_t f : changing_faces) {
+    MBK_EXPECTS(f >= 0 && f < u.face_count, "changing face", f, "expected in [0, face count)");
+    changing[static_cast<std::size_t>(f)] = 1;
+  }
+  u.root.resize(static_cast<std::size_t>(vertex_count));
+  std::iota(u.root.begin(), u.root.end(), index_t{0});
+  for (index_t f = 0; f < u.face_count; ++f) {
+    if (changing[static_cast<std::size_t>(f)]) {
+      u.other_faces.push_back(f);
+    } else {
+      detail::unite_face(u.root, faces, f, vertex_count);
+    }
+  }
+  for (std::size_t v = 0; v < u.root.size(); ++v) u.root[v] = u.root[static_cast<std::size_t>(u.root[v])];
+  return u;
+}
+
+/// connected_components() of a mesh whose fixed faces (those of `fixed` not in its other_faces)
+/// are as when `fixed` was prepared, the other faces changed and faces and vertices appended
+/// after the prepared ones: the same result (the same numbering), uniting only the faces that
+/// are not fixed.
+template <TriangleRange Faces>
+void connected_components(const Faces& faces, index_t vertex_count, const fixed_face_union& fixed, mesh_components& out) {
+  const auto prepared = static_cast<index_t>(fixed.root.size());
+  MBK_EXPECTS(vertex_count >= prepared, "vertex_count", vertex_count, "expected at least the prepared mesh's");
+  MBK_EXPECTS(count_of(faces) >= fixed.face_count, "face count", count_of(faces), "expected at least the prepared mesh's");
+  auto& parent = out.union_find;
+  parent.resize(static_cast<std::size_t>(vertex_count));
+  std::copy(fixed.root.begin(), fixed.root.end(), parent.begin());
+  std::iota(parent.begin() + prepared, parent.end(), prepared);
+  for (index_t f : fixed.other_faces) detail::unite_face(parent, faces, f, vertex_count);
+  for (index_t f = fixed.face_count; f < count_of(faces); ++f) detail::unite_face(parent, faces, f, vertex_count);
+  detail::number_components(faces, vertex_count, out);
 }
 
 template <TriangleRange Faces>
