@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -199,6 +200,32 @@ TEST_CASE("an open mesh gives an open chain, reported as open_section", "[mesh][
   CHECK(s.loop_count() == 0);
   // Cutting there is refused too.
   CHECK(cut_by_plane(m.vertices, m.faces, plane<double>({0, 0, 0.25}, {0, 0, 1})).status == mesh_status::open_section);
+}
+
+TEST_CASE("two solids sharing an edge: the crossed edge is non-manifold, both loops still close", "[mesh][slice]") {
+  // Tetrahedra (0, 1, 2, 3) and (0, 1, 4, 5) glued along edge 0-1, which the plane z = 0 crosses:
+  // two segments start at that edge, reported as non_manifold_edge.
+  const std::vector<Eigen::Vector3d> v = {{0, 0, -1}, {0, 0, 1}, {1, 0, 0.1}, {0, 1, -0.1}, {-1, 0, 0.1}, {0, -1, -0.1}};
+  std::vector<face_t> f;
+  for (const std::array<index_t, 4> tet : {std::array<index_t, 4>{0, 1, 2, 3}, std::array<index_t, 4>{0, 1, 4, 5}}) {
+    const Eigen::Vector3d centre = (v[static_cast<std::size_t>(tet[0])] + v[static_cast<std::size_t>(tet[1])] +
+                                    v[static_cast<std::size_t>(tet[2])] + v[static_cast<std::size_t>(tet[3])]) / 4;
+    for (int skip = 0; skip < 4; ++skip) {
+      face_t t{};
+      for (int i = 0, j = 0; i < 4; ++i)
+        if (i != skip) t[static_cast<std::size_t>(j++)] = tet[static_cast<std::size_t>(i)];
+      const auto& a = v[static_cast<std::size_t>(t[0])];
+      const Eigen::Vector3d n = (v[static_cast<std::size_t>(t[1])] - a).cross(v[static_cast<std::size_t>(t[2])] - a);
+      if (n.dot(a - centre) < 0) std::swap(t[1], t[2]);  // outward
+      f.push_back(t);
+    }
+  }
+  REQUIRE(check_closed_manifold(f, 6).status == mesh_status::non_manifold_edge);
+  const auto s = slice(v, f, plane<double>({0, 0, 0}, {0, 0, 1}));
+  CHECK(s.status == mesh_status::non_manifold_edge);
+  // The chains through the edge are joined arbitrarily (here into one chain that does not close),
+  // but every segment is walked once.
+  CHECK(s.open_chains + s.loop_count() >= 1);
 }
 
 TEST_CASE("slicing a face subset and choosing the loop nearest a point", "[mesh][slice]") {

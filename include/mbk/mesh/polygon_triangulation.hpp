@@ -52,6 +52,7 @@ class ear_clipper {
   struct node {
     index_t point;
     int prev, next;
+    bool reflex = false;  ///< reflex(n) as of the last change of prev / next (kept by clip)
   };
   const std::vector<Vec2<S>>& pts_;
   std::vector<node> nodes_;
@@ -70,7 +71,8 @@ class ear_clipper {
   int add_ring(const std::vector<index_t>& ring) {
     const int first = static_cast<int>(nodes_.size());
     const int n = static_cast<int>(ring.size());
-    for (int i = 0; i < n; ++i) nodes_.push_back({ring[static_cast<std::size_t>(i)], first + (i + n - 1) % n, first + (i + 1) % n});
+    for (int i = 0; i < n; ++i)
+      nodes_.push_back({ring[static_cast<std::size_t>(i)], first + (i + n - 1) % n, first + (i + 1) % n, false});
     return first;
   }
 
@@ -135,9 +137,9 @@ class ear_clipper {
     }
     // outer: ... bridge -> m -> (hole) -> m' -> bridge' -> old next ...
     const int b2 = static_cast<int>(nodes_.size());
-    nodes_.push_back({at(bridge).point, -1, -1});
+    nodes_.push_back({at(bridge).point, -1, -1, false});
     const int m2 = static_cast<int>(nodes_.size());
-    nodes_.push_back({at(m).point, -1, -1});
+    nodes_.push_back({at(m).point, -1, -1, false});
     const int bn = at(bridge).next, mp = at(m).prev;
     at(bridge).next = m;
     at(m).prev = bridge;
@@ -168,28 +170,34 @@ class ear_clipper {
   }
 
   /// (prev, n, next) is an ear: convex, and no other vertex inside or on it (vertices at the
-  /// same place as a corner, such as the two ends of a bridge, do not block).
+  /// same place as a corner, such as the two ends of a bridge, do not block). Only a reflex
+  /// vertex can lie in an ear without an edge crossing it (Eberly), so the others are skipped on
+  /// their cached flag before any arithmetic.
   [[nodiscard]] bool is_ear(int n) const {
     const int a = nodes_[static_cast<std::size_t>(n)].prev, c = nodes_[static_cast<std::size_t>(n)].next;
     const Vec2<S>&A = p(a), &B = p(n), &C = p(c);
     if (!(cross(A, B, C) > S(0))) return false;
     for (int q = nodes_[static_cast<std::size_t>(c)].next; q != a; q = nodes_[static_cast<std::size_t>(q)].next) {
+      if (!nodes_[static_cast<std::size_t>(q)].reflex) continue;
       const Vec2<S>& Q = p(q);
       if (Q == A || Q == B || Q == C) continue;
-      if (in_triangle(A, B, C, Q, true) && reflex(q)) return false;
+      if (in_triangle(A, B, C, Q, true)) return false;
     }
     return true;
   }
 
   void clip(int start, std::vector<std::array<index_t, 3>>& tris) {
     int count = 1;
-    for (int n = at(start).next; n != start; n = at(n).next) ++count;
+    at(start).reflex = reflex(start);
+    for (int n = at(start).next; n != start; n = at(n).next) ++count, at(n).reflex = reflex(n);
     int n = start;
     auto emit = [&](int v) {
       const int a = at(v).prev, c = at(v).next;
       tris.push_back({at(a).point, at(v).point, at(c).point});
       at(a).next = c;
       at(c).prev = a;
+      at(a).reflex = reflex(a);
+      at(c).reflex = reflex(c);
       --count;
       return c;
     };

@@ -12,8 +12,8 @@
 // around the plane normal for outer boundaries (clockwise for holes, e.g. the inner circle of a
 // torus cut through its equator), so loop_signed_area(loop, normal) > 0 for a limb's section.
 //
-// Cost: one pass over the vertices (signed distances) and one over the faces, then a sort of the
-// crossed faces only. A plane_section is reused across calls without reallocating.
+// Cost: one pass over the vertices (signed distances) and one over the faces, then a hash table
+// over the crossed faces only. A plane_section is reused across calls without reallocating.
 
 #include <algorithm>
 #include <array>
@@ -84,7 +84,7 @@ struct plane_section {
       std::array<index_t, 2> start_edge;
     };
     std::vector<segment> segments;
-    std::vector<std::pair<std::uint64_t, index_t>> by_start;
+    std::vector<std::pair<std::uint64_t, index_t>> by_start;  // hash table: start edge -> segment
     std::vector<index_t> next;
     std::vector<std::uint8_t> state;  // 0 unvisited, 1 has predecessor, 2 visited
   } scratch;
@@ -156,21 +156,38 @@ void slice_faces(const Vertices& vertices, const Faces& faces, const plane<point
     w.segments.push_back({key(down_edge[0], down_edge[1]), key(up_edge[0], up_edge[1]), f, down_edge});
   }
 
-  // Chain: the successor of a segment starts at the edge where it ends.
+  // Chain: the successor of a segment starts at the edge where it ends, found in an open-
+  // addressing table from start edge to the first segment starting there (two segments starting
+  // at one edge: a non-manifold edge, the first one taken). Multiplicative hashing, linear probing.
   const auto ns = w.segments.size();
-  w.by_start.resize(ns);
-  for (std::size_t s = 0; s < ns; ++s) w.by_start[s] = {w.segments[s].start, static_cast<index_t>(s)};
-  std::sort(w.by_start.begin(), w.by_start.end());
-  for (std::size_t s = 1; s < ns; ++s)
-    if (w.by_start[s].first == w.by_start[s - 1].first) out.status = mesh_status::non_manifold_edge;
+  constexpr std::uint64_t no_key = ~std::uint64_t{0};  // keys are < V^2
+  int bits = 4;
+  while ((std::size_t{1} << bits) < 2 * ns) ++bits;
+  const std::size_t mask = (std::size_t{1} << bits) - 1;
+  w.by_start.assign(mask + 1, {no_key, index_t{-1}});
+  const auto home = [bits](std::uint64_t k) {
+    return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> (64 - bits));
+  };
+  for (std::size_t s = 0; s < ns; ++s) {
+    const std::uint64_t k = w.segments[s].start;
+    std::size_t i = home(k);
+    while (w.by_start[i].first != no_key && w.by_start[i].first != k) i = (i + 1) & mask;
+    if (w.by_start[i].first == k) {
+      out.status = mesh_status::non_manifold_edge;
+    } else {
+      w.by_start[i] = {k, static_cast<index_t>(s)};
+    }
+  }
   w.next.assign(ns, -1);
   w.state.assign(ns, 0);
   for (std::size_t s = 0; s < ns; ++s) {
-    const auto it = std::lower_bound(w.by_start.begin(), w.by_start.end(),
-                                     std::pair<std::uint64_t, index_t>{w.segments[s].end, index_t{-1}});
-    if (it != w.by_start.end() && it->first == w.segments[s].end) {
-      w.next[s] = it->second;
-      if (w.state[static_cast<std::size_t>(it->second)] == 0) w.state[static_cast<std::size_t>(it->second)] = 1;
+    const std::uint64_t k = w.segments[s].end;
+    std::size_t i = home(k);
+    while (w.by_start[i].first != no_key && w.by_start[i].first != k) i = (i + 1) & mask;
+    if (w.by_start[i].first == k) {
+      const index_t n = w.by_start[i].second;
+      w.next[s] = n;
+      if (w.state[static_cast<std::size_t>(n)] == 0) w.state[static_cast<std::size_t>(n)] = 1;
     }
   }
   // Open chains start at a segment without predecessor: walk and discard them.
