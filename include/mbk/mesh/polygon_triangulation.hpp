@@ -53,9 +53,11 @@ class ear_clipper {
     index_t point;
     int prev, next;
     bool reflex = false;  ///< reflex(n) as of the last change of prev / next (kept by clip)
+    bool clipped = false;
   };
   const std::vector<Vec2<S>>& pts_;
   std::vector<node> nodes_;
+  std::vector<int> reflex_nodes_;  ///< during clip: every node of the ring whose flag is set (and stale ones)
 
   [[nodiscard]] S x(int n) const { return pts_[static_cast<std::size_t>(nodes_[static_cast<std::size_t>(n)].point)].x(); }
   [[nodiscard]] S y(int n) const { return pts_[static_cast<std::size_t>(nodes_[static_cast<std::size_t>(n)].point)].y(); }
@@ -72,7 +74,7 @@ class ear_clipper {
     const int first = static_cast<int>(nodes_.size());
     const int n = static_cast<int>(ring.size());
     for (int i = 0; i < n; ++i)
-      nodes_.push_back({ring[static_cast<std::size_t>(i)], first + (i + n - 1) % n, first + (i + 1) % n, false});
+      nodes_.push_back({ring[static_cast<std::size_t>(i)], first + (i + n - 1) % n, first + (i + 1) % n, false, false});
     return first;
   }
 
@@ -137,9 +139,9 @@ class ear_clipper {
     }
     // outer: ... bridge -> m -> (hole) -> m' -> bridge' -> old next ...
     const int b2 = static_cast<int>(nodes_.size());
-    nodes_.push_back({at(bridge).point, -1, -1, false});
+    nodes_.push_back({at(bridge).point, -1, -1, false, false});
     const int m2 = static_cast<int>(nodes_.size());
-    nodes_.push_back({at(m).point, -1, -1, false});
+    nodes_.push_back({at(m).point, -1, -1, false, false});
     const int bn = at(bridge).next, mp = at(m).prev;
     at(bridge).next = m;
     at(m).prev = bridge;
@@ -171,14 +173,15 @@ class ear_clipper {
 
   /// (prev, n, next) is an ear: convex, and no other vertex inside or on it (vertices at the
   /// same place as a corner, such as the two ends of a bridge, do not block). Only a reflex
-  /// vertex can lie in an ear without an edge crossing it (Eberly), so the others are skipped on
-  /// their cached flag before any arithmetic.
+  /// vertex can lie in an ear without an edge crossing it (Eberly), so only the ring's reflex
+  /// vertices are tested, from the list clip() keeps of them.
   [[nodiscard]] bool is_ear(int n) const {
     const int a = nodes_[static_cast<std::size_t>(n)].prev, c = nodes_[static_cast<std::size_t>(n)].next;
     const Vec2<S>&A = p(a), &B = p(n), &C = p(c);
     if (!(cross(A, B, C) > S(0))) return false;
-    for (int q = nodes_[static_cast<std::size_t>(c)].next; q != a; q = nodes_[static_cast<std::size_t>(q)].next) {
-      if (!nodes_[static_cast<std::size_t>(q)].reflex) continue;
+    for (const int q : reflex_nodes_) {
+      const node& nq = nodes_[static_cast<std::size_t>(q)];
+      if (!nq.reflex || nq.clipped || q == a || q == n || q == c) continue;
       const Vec2<S>& Q = p(q);
       if (Q == A || Q == B || Q == C) continue;
       if (in_triangle(A, B, C, Q, true)) return false;
@@ -187,17 +190,27 @@ class ear_clipper {
   }
 
   void clip(int start, std::vector<std::array<index_t, 3>>& tris) {
-    int count = 1;
-    at(start).reflex = reflex(start);
-    for (int n = at(start).next; n != start; n = at(n).next) ++count, at(n).reflex = reflex(n);
+    int count = 0;
+    reflex_nodes_.clear();
     int n = start;
+    do {
+      ++count;
+      if ((at(n).reflex = reflex(n))) reflex_nodes_.push_back(n);
+      n = at(n).next;
+    } while (n != start);
+    // The ring's reflex set changes only at the two neighbours of a clipped node.
+    const auto update = [&](int v) {
+      const bool was = at(v).reflex;
+      if ((at(v).reflex = reflex(v)) && !was) reflex_nodes_.push_back(v);
+    };
     auto emit = [&](int v) {
       const int a = at(v).prev, c = at(v).next;
       tris.push_back({at(a).point, at(v).point, at(c).point});
       at(a).next = c;
       at(c).prev = a;
-      at(a).reflex = reflex(a);
-      at(c).reflex = reflex(c);
+      at(v).clipped = true;
+      update(a);
+      update(c);
       --count;
       return c;
     };

@@ -195,10 +195,9 @@ template <TriangleRange Faces>
 void unite_face(std::vector<index_t>& parent, const Faces& faces, index_t f, index_t vertex_count) {
   const auto t = triangle_at(faces, f);
   for (index_t v : t) MBK_EXPECTS(v >= 0 && v < vertex_count, "face vertex index", v, "expected in [0, vertex_count)");
-  for (int e = 0; e < 2; ++e) {
-    const index_t a = find_root(parent, t[static_cast<std::size_t>(e)]), b = find_root(parent, t[static_cast<std::size_t>(e) + 1]);
-    if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-  }
+  const index_t a = find_root(parent, t[0]), b = find_root(parent, t[1]), c = find_root(parent, t[2]);
+  const index_t root = std::min({a, b, c});
+  parent[static_cast<std::size_t>(a)] = parent[static_cast<std::size_t>(b)] = parent[static_cast<std::size_t>(c)] = root;
 }
 /// Flattens out.union_find (parent[v] = root of v: roots are smaller than the vertices below
 /// them, so one pass in increasing order finds every parent already flat) and numbers the
