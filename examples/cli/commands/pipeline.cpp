@@ -233,7 +233,8 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     // The augmenters read the keypoints divided by the stature and take the mass as an input:
     // the configured values, else the keypoints' head-to-floor estimate (the scaling refines the
     // stature later) and OpenCap's 70 kg when no mass is known yet.
-    const double h = height > 0 ? height : estimate_height(filtered);
+    if (!(height > 0)) height = estimate_height(filtered);  // the scaling stage starts from it too
+    const double h = height;
     const double kg = mass > 0 ? mass : 70.0;
     if (!(h > 1.0 && h < 2.5)) throw mbk::parse_error(project.string(), 0, "subject.height_m",
                                                       "could not estimate the stature for the augmenter; set it in the config");
