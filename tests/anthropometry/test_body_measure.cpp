@@ -12,6 +12,7 @@
 #include <random>
 
 #include "mbk/anthropometry/body_model_plan.hpp"
+#include "mbk/anthropometry/procedural_measure.hpp"
 #include "mbk/body/forward.hpp"
 #include "mbk/body/procedural_body.hpp"
 #include "mbk/io/mesh_obj.hpp"
@@ -80,14 +81,16 @@ TEST_CASE("procedural mean bodies: stature, weight, every measurement, segments 
     CHECK(r.warnings.empty());
     // Stature: head top to soles (the mesh spans z = 0 .. H exactly by construction).
     CHECK_THAT(r.height_m, WithinRel(H, 0.01));
-    // Weight: the default model within 3 % of the mean subject's mass. The ranking that made it
-    // the default (weight.hpp): density_only closer than body_fat, closer than Eq. 5 as written.
-    const double density_only = measure_body(b, weight_options{}).weight.weight_kg;
+    // Weight. The ranking that made body_fat the default (weight.hpp): on both known-mass bodies
+    // it is closer to the mean subject's mass than Eq. 5 as written (measured: 1.4 % / 3.2 % vs
+    // 9.8 % / 4.4 %). At the method's 985 kg/m^3 the bodies' volumes weigh within 3 % of the
+    // means (1.1 % / 1.8 %).
+    const double density_only = measure_body(b, options(weight_model::density_only, sex)).weight.weight_kg;
     const double eq5 = measure_body(b, options(weight_model::paper_eq5, sex)).weight.weight_kg;
     CAPTURE(density_only, eq5);
-    CHECK_THAT(density_only, WithinRel(mass, 0.03));
-    CHECK(std::abs(density_only - mass) < std::abs(r.weight.weight_kg - mass));
+    CHECK(weight_options{}.model == weight_model::body_fat);
     CHECK(std::abs(r.weight.weight_kg - mass) < std::abs(eq5 - mass));
+    CHECK_THAT(density_only, WithinRel(mass, 0.03));
     // The volume is the closed mesh's (the cut parts sum to it), and the segments partition it.
     CHECK_THAT(r.volume_m3, WithinRel(mesh::signed_volume(b.vertices.rowwise(), procedural().faces.rowwise()), 1e-12));
     CHECK(r.unassigned_volume_m3 == 0);
@@ -114,6 +117,19 @@ TEST_CASE("procedural mean bodies: stature, weight, every measurement, segments 
       CHECK_THAT(r.circumference(std::string("left_") + n)->tape_m, WithinRel(r.circumference(n)->tape_m, 0.01));
     CHECK_THAT(r.left_arm_kg, WithinRel(r.right_arm_kg, 0.01));
   }
+}
+
+TEST_CASE("the procedural man is more voluminous relative to the woman than their masses", "[anthropometry][procedural]") {
+  // Why the known-mass bodies above cannot rank weight models closer than a few percent: ANSUR
+  // II's mean man is 1.261 times as heavy as its mean woman, and whole-body densities of men and
+  // women differ by about 1 % (body_fat's tissue density and lung gas), but the procedural mean
+  // man encloses 1.298 times the woman's volume (measured). If the bodies are ever corrected,
+  // this test fails and weight.hpp's ranking should be measured again.
+  const double vf = measure_body(pose({P::mean_stature.female, 0.0, -1.0})).volume_m3;
+  const double vm = measure_body(pose({P::mean_stature.male, 0.0, 1.0})).volume_m3;
+  const double mass_ratio = P::mean_mass.male / P::mean_mass.female, volume_ratio = vm / vf;
+  CAPTURE(mass_ratio, volume_ratio);
+  CHECK(volume_ratio > 1.02 * mass_ratio);
 }
 
 TEST_CASE("procedural segment masses are near de Leva's fractions of body mass", "[anthropometry][procedural]") {
@@ -271,6 +287,49 @@ TEST_CASE("posed procedural bodies: every boundary cuts, every segment has a fin
     CAPTURE(r.segments[i].name, r.segments[i].volume_m3, r0.segments[i].volume_m3);
     CHECK_THAT(r.segments[i].volume_m3, WithinRel(r0.segments[i].volume_m3, 0.35));
   }
+}
+
+TEST_CASE("procedural bodies of known stature and mass: height within 1 %, weight in a standing frame within 3 %",
+          "[anthropometry][procedural][posed]") {
+  // A subject of stature H and mass M is the procedural body of that stature and sex whose girth
+  // makes the default weight model give M in the rest pose (how mbk synth builds its subjects).
+  // Posed as an anthropometry frame would find it (frame_selection.hpp picks the frame with the
+  // smallest leg and trunk angles: here a quarter of the everyday range of the spine and legs,
+  // i.e. knees within 23 deg, hips within 17 deg of flexion; arms and orientation anywhere),
+  // linear blend skinning changes the enclosed volume; the weight measured on the posed mesh
+  // must stay within issue 9's 3 % of M, and the stature measured on the rest mesh within 1 %.
+  // (In the full everyday range a 90-degree knee and a 60-degree hip lose up to 4.4 % of the
+  // volume to the skinning, so the weight is not measured on such frames.)
+  static const procedural_measurer pm;
+  const auto seed = GENERATE(take(6, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  const double sex = test::uniform(rng, 0, 1) < 0.5 ? -1.0 : 1.0;
+  const double H = test::uniform(rng, 1.5, 1.95), M = test::uniform(rng, 20.0, 30.0) * H * H;  // BMI 20-30
+  const double girth = pm.girth_for_mass(H, sex, M);
+  CAPTURE(sex, H, M, girth);
+  REQUIRE(std::isfinite(girth));
+  const body::procedural_shape shape{H, girth, sex};
+  const auto rest = measure_body(pose(shape), options(weight_model::body_fat, sex));
+  CHECK_THAT(rest.height_m, WithinRel(H, 0.01));
+  CHECK_THAT(rest.weight.weight_kg, WithinRel(M, 1e-4));  // the girth was solved for it
+  auto params = random_everyday_pose(rng, shape);
+  namespace J = body::proportions;
+  for (J::joint j : {J::joint::lumbar, J::joint::thorax, J::joint::hip_r, J::joint::hip_l, J::joint::knee_r,
+                     J::joint::knee_l, J::joint::ankle_r, J::joint::ankle_l, J::joint::mtp_r, J::joint::mtp_l})
+    params.theta.segment<3>(3 * J::index(j)) *= 0.25;
+  body::body_workspace<double> ws(procedural());
+  posed_body b{RowsX3<double>(procedural().vertices(), 3), {}};
+  body::forward(procedural(), params, ws, b.vertices);
+  b.joints = ws.posed_joints;
+  // The subject's stature, not the posed head-to-soles height, goes into the BMI: with the posed
+  // height a flexed pose looked obese and weighed 4.8 % light (seed 473641).
+  auto known = options(weight_model::body_fat, sex);
+  known.known_stature_m = H;
+  const auto posed = measure_body(b, known);
+  CAPTURE(params.theta.transpose(), posed.volume_m3 / rest.volume_m3, posed.height_m);
+  CHECK(posed.weight.stature_m == H);
+  CHECK_THAT(posed.weight.weight_kg, WithinRel(M, 0.03));
 }
 
 TEST_CASE("the shared MakeHuman base mesh (rest pose): closed, 54.9 L, 166.6 cm", "[anthropometry][makehuman][shared]") {

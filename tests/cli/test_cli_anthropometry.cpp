@@ -7,6 +7,7 @@
 
 #include <filesystem>
 
+#include "mbk/anthropometry/procedural_measure.hpp"
 #include "mbk/io/json.hpp"
 #include "mbk/io/mesh_obj.hpp"
 #include "mbk/mesh/mass_properties.hpp"
@@ -56,8 +57,10 @@ TEST_CASE("anthropometry --rest-pose --body procedural writes every measurement 
   CHECK(j["shape"]["names"].size() == 4);
   CHECK(j["warnings"].empty());
   CHECK_THAT(j["height_m"].get<double>(), WithinRel(1.756, 0.01));
-  CHECK_THAT(j["weight_kg"].get<double>(), WithinRel(85.5, 0.03));  // ANSUR II mean man, default model
-  CHECK(j["weight_model"]["model"] == "density_only");
+  // The default weight model on the measured body: the library's measurement of the same shape.
+  const auto expected = mbk::anthropometry::procedural_measurer{}.measure_shape({1.756, 0.0, 1.0});
+  CHECK_THAT(j["weight_kg"].get<double>(), WithinRel(expected.weight.weight_kg, 1e-9));
+  CHECK(j["weight_model"]["model"] == "body_fat");
   CHECK(j["weight_model"]["sex"] == "m");
   for (const char* name : {"head", "neck", "chest", "waist", "wrist", "forearm", "thigh", "calf", "ankle"}) {
     CAPTURE(name);
@@ -84,7 +87,9 @@ TEST_CASE("anthropometry --rest-pose --body procedural writes every measurement 
 TEST_CASE("anthropometry: the weight model and the subject change the weight, not the geometry", "[cli][anthropometry]") {
   const fs::path dir = mbk::test::temp_dir("anthropometry");
   const auto a = dir / "a.json", b = dir / "b.json";
-  REQUIRE(run_cli({"anthropometry", "--rest-pose", "--body", "procedural", "--sex", "f", "--out", a.string()}).status == 0);
+  REQUIRE(run_cli({"anthropometry", "--rest-pose", "--body", "procedural", "--sex", "f", "--weight-model", "density_only",
+                   "--out", a.string()})
+              .status == 0);
   REQUIRE(run_cli({"anthropometry", "--rest-pose", "--body", "procedural", "--sex", "f", "--age", "50", "--weight-model",
                    "body_fat", "--out", b.string()})
               .status == 0);

@@ -34,7 +34,7 @@ namespace {
 namespace A = mbk::anthropometry;
 
 struct anthropometry_request {
-  std::string trc, body, out, mesh, sex, weight_model = "density_only";
+  std::string trc, body, out, mesh, sex, weight_model = "body_fat";
   bool rest_pose = false;
   double age = std::numeric_limits<double>::quiet_NaN();
   double stature = mbk::body::procedural_reference_stature, girth = 0.0;
@@ -51,8 +51,8 @@ anthropometry_request parse_request(mbk::cli::arguments args, bool& help) {
       "--rest-pose measures the model as loaded (the procedural body with --stature, --girth and\n"
       "--sex; makehuman:DIR MakeHuman's default human; smplx:FILE an SMPL-X .npz at its mean shape).\n"
       "--trc fits the procedural body to the trajectory's BODY_25B keypoints.\n"
-      "Weight models: density_only (density x volume, the default), body_fat (Deurenberg +\n"
-      "Siri from BMI, sex and age, lung and gut gas removed), paper_eq5 (the paper's Eq. 5 as written).");
+      "Weight models: body_fat (the default: Deurenberg + Siri from BMI, sex and age, lung and gut\n"
+      "gas removed), paper_eq5 (the paper's Eq. 5 as written), density_only (density x volume).");
   p.option("trc", "IN.trc", "fit the procedural body to this trajectory's BODY_25B keypoints and measure its most\n"
            "upright frame (stature and sex fitted; girth from --girth)", &r.trc);
   p.flag("rest-pose", "measure the model as loaded, without fitting", &r.rest_pose);
@@ -61,7 +61,7 @@ anthropometry_request parse_request(mbk::cli::arguments args, bool& help) {
   p.option("age", "YEARS", "subject's age (body_fat weight model; default 30)", &r.age);
   p.option("stature", "M", "procedural body: stature in metres (default 1.70)", &r.stature);
   p.option("girth", "G", "procedural body: relative girth, 0 = population mean (default 0)", &r.girth);
-  p.choice("weight-model", {"density_only", "body_fat", "paper_eq5"}, "weight model (default density_only)",
+  p.choice("weight-model", {"density_only", "body_fat", "paper_eq5"}, "weight model (default body_fat)",
            &r.weight_model);
   p.option("density", "KG_M3", "body density of density_only and paper_eq5 (default 985)", &r.density);
   p.option("out", "OUT.json", "measurements (required)", &r.out);
@@ -119,9 +119,9 @@ measured_body load_body(const std::string& body) {
 }
 
 A::weight_model weight_model_of(const std::string& name) {
-  if (name == "body_fat") return A::weight_model::body_fat;
+  if (name == "density_only") return A::weight_model::density_only;
   if (name == "paper_eq5") return A::weight_model::paper_eq5;
-  return A::weight_model::density_only;
+  return A::weight_model::body_fat;
 }
 
 int anthropometry_command(mbk::cli::arguments args) {
@@ -134,6 +134,7 @@ int anthropometry_command(mbk::cli::arguments args) {
   if (r.body == "procedural") parameters.beta = mbk::body::procedural_beta({r.stature, r.girth, sex_parameter});
   mbk::io::anthropometry_context ctx;
   double to_file_units = 1.0;  // the --mesh is written in the trajectory's units
+  double fitted_stature = mbk::missing();  // --trc: the BMI's stature (the posed mesh's height is shorter)
   if (!r.trc.empty()) {
     const mbk::MarkerTrajectory trc = mbk::io::read_trc(r.trc);
     const auto choice = A::select_anthropometry_frame(trc);
@@ -153,6 +154,7 @@ int anthropometry_command(mbk::cli::arguments args) {
     // Keypoints fix stature and proportions, not girth: the girth is the one asked for.
     auto shape = mbk::body::procedural_shape_of(fitted.fit.beta).shape;
     shape.girth = r.girth;
+    fitted_stature = shape.stature;
     parameters.beta = mbk::body::procedural_beta(shape);
     parameters.theta = fitted.fit.thetas.row(row).transpose();
     parameters.translation = fitted.fit.translations.row(row).transpose();
@@ -172,6 +174,7 @@ int anthropometry_command(mbk::cli::arguments args) {
   w.density_kg_m3 = r.density;
   w.subject_sex = r.sex == "m" ? A::sex::male : r.sex == "f" ? A::sex::female : A::sex::unknown;
   w.age_years = r.age;
+  w.known_stature_m = fitted_stature;
   A::measure_workspace mws;
   const A::measurements m = A::measure(plan, vertices.rowwise(), model.faces.rowwise(), ws.posed_joints.rowwise(), w, mws);
 

@@ -16,7 +16,8 @@
 //     region around its joint, capped on both sides: mesh/split.hpp), the closed parts are the
 //     connected components, and each segment is the part containing its point. The volume is
 //     the sum of the parts (that of the uncut mesh to rounding).
-//   weight: estimate_weight() on the volume and the height length (weight.hpp). Segment masses:
+//   weight: estimate_weight() on the volume and the height length, or the subject's stature when
+//     the options give it (weight_options::known_stature_m; weight.hpp). Segment masses:
 //     body_fat model, the tissue density x the segment volume (the gas volume removed from the
 //     gas segment, the lungs being in the torso); other models, the effective density (weight /
 //     volume) x the segment volume. Segment inertias about their centres of mass are the
@@ -433,7 +434,8 @@ template <mesh::PointRange Vertices, mesh::TriangleRange Faces, mesh::PointRange
   const auto parts = mesh::mass_properties_by_label(ws.mesh.vertices, ws.mesh.faces, comp.face_component, comp.count);
   out.volume_m3 = 0;
   for (const auto& part : parts) out.volume_m3 += part.volume;
-  out.weight = estimate_weight(out.volume_m3, out.height_m, weight_opt);
+  out.weight = estimate_weight(out.volume_m3, std::isfinite(weight_opt.known_stature_m) ? weight_opt.known_stature_m : out.height_m,
+                               weight_opt);
 
   // Map segments to parts; a part claimed by two segments means a cut did not separate them.
   std::vector<index_t> claims(static_cast<std::size_t>(comp.count), 0);

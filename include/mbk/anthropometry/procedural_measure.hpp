@@ -14,6 +14,14 @@
 
 namespace mbk::anthropometry {
 
+/// The weight options for a procedural body of sex `body_sex` (-1 female .. +1 male): a body of
+/// known sex is a person of that sex, so options that leave the subject's sex unknown take the
+/// body's (its sign; 0 stays unknown, which averages the sex-specific equations of body_fat).
+[[nodiscard]] inline weight_options with_body_sex(weight_options w, double body_sex) noexcept {
+  if (w.subject_sex == sex::unknown && body_sex != 0) w.subject_sex = body_sex < 0 ? sex::female : sex::male;
+  return w;
+}
+
 /// The procedural body model and its measurement plan, built once.
 struct procedural_measurer {
   body::body_model<double> model = body::make_procedural_body<double>();
@@ -33,7 +41,7 @@ struct procedural_measurer {
     RowsX3<double> v, j;
     pose(shape, v, j);
     measure_workspace ws;
-    return measure(measurement_plan, v.rowwise(), model.faces.rowwise(), j.rowwise(), w, ws);
+    return measure(measurement_plan, v.rowwise(), model.faces.rowwise(), j.rowwise(), with_body_sex(w, shape.sex), ws);
   }
 
   /// Enclosed volume of a shape (m^3).
@@ -45,9 +53,10 @@ struct procedural_measurer {
 
   /// The girth at which the shape's estimated weight is `mass_kg` (bisection on [-0.6, 1.5]; the
   /// volume grows monotonically with girth). NaN when the mass is outside the family's range.
-  [[nodiscard]] double girth_for_mass(double stature, double sex, double mass_kg, const weight_options& w = {}) const {
+  [[nodiscard]] double girth_for_mass(double stature, double body_sex, double mass_kg, const weight_options& w = {}) const {
+    const weight_options options = with_body_sex(w, body_sex);
     const auto weight_at = [&](double g) {
-      return estimate_weight(volume({stature, g, sex}), stature, w).weight_kg;
+      return estimate_weight(volume({stature, g, body_sex}), stature, options).weight_kg;
     };
     double lo = -0.6, hi = 1.5;
     if (!(weight_at(lo) <= mass_kg && mass_kg <= weight_at(hi))) return std::nan("");

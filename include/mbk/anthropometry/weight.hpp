@@ -3,7 +3,7 @@
 // then a correction for the fact that a heavier body is fatter and therefore less dense. Three
 // models, named explicitly:
 //
-//  - density_only (the default): w = rho V (rho = 985 kg/m^3 by default, the method's value).
+//  - density_only: w = rho V (rho = 985 kg/m^3 by default, the method's value), no correction.
 //
 //  - paper_eq5: the paper's Eq. 5 as written. w_ext = rho V, BMI_cal = w_ext / h^2 is placed in its
 //    WHO category (underweight < 18.5, normal 18.5-24.9, overweight 25-29.9, obese >= 30) and
@@ -12,7 +12,7 @@
 //    moves the weight away from the category's median, the opposite of what a lower density of
 //    heavier bodies implies (method.md), so it is offered for comparison only.
 //
-//  - body_fat: the density follows from the body-fat fraction, itself estimated
+//  - body_fat (the default): the density follows from the body-fat fraction, itself estimated
 //    from BMI, age and sex, iterated to a fixed point:
 //        BF%  = 1.20 BMI + 0.23 age - 10.8 s - 5.4           (Deurenberg, Weststrate & Seidell,
 //               s = 1 for men, 0 for women, 1/2 unknown       Br J Nutr 65:105, 1991; adults)
@@ -28,13 +28,16 @@
 //    hydrodensitometry). The iteration contracts (|dw_(k+1)/dw_k| ~ 0.06 for an adult), so it
 //    converges in a few steps. Unknown age: 30 years (reported as assumed).
 //
-// Which is closer, on the bodies of known mass mbk has (the procedural mean woman and man,
-// ANSUR II's 67.8 kg and 85.5 kg; tests/anthropometry/test_body_measure.cpp): density_only
-// 1.1 % and 1.8 % off, body_fat 1.4 % and 3.2 %, paper_eq5 9.8 % and 4.4 %. density_only is
-// therefore the default. The comparison is weak evidence: the procedural body's volumes were
-// themselves tuned at 985 kg/m^3, which favours density_only; body_fat's tissue density (about
-// 1040 kg/m^3 at these BMIs) is the physically grounded one and should be re-ranked on scans of
-// weighed people when the project has some.
+// Which is closer, on the bodies of known mass mbk has (the procedural mean woman and man, built
+// from ANSUR II's mean girths, whose mean masses are 67.8 kg and 85.5 kg;
+// tests/anthropometry/test_body_measure.cpp): body_fat 1.4 % and 3.2 % off, paper_eq5 9.8 % and
+// 4.4 %. Of the two corrections the method asks for, body_fat is the closer one on both bodies
+// and the physically grounded one, so it is the default. The uncorrected density_only is 1.1 %
+// and 1.8 % off on the same bodies, but that cannot rank it above body_fat: the two bodies' mass
+// ratio is 1.261 while their volume ratio is 1.298: the procedural man is 3 % (equal densities,
+// density_only) to 4 % (body_fat's densities: a leaner man, more lung air) too voluminous relative
+// to the woman, an error of the body, not of the weight model. The bodies rank models 5 % apart
+// (Eq. 5), not 2 %. Re-rank on scans of weighed people when the project has some.
 
 #include <cmath>
 #include <string_view>
@@ -89,20 +92,26 @@ enum class weight_model { density_only, paper_eq5, body_fat };
 }
 
 struct weight_options {
-  weight_model model = weight_model::density_only;
+  weight_model model = weight_model::body_fat;
   double density_kg_m3 = 985.0;  ///< density_only and paper_eq5 (and body_fat's first guess)
   sex subject_sex = sex::unknown;
   double age_years = missing();  ///< NaN: unknown (body_fat assumes 30)
   /// Gas inside the mesh (lungs + gut), m^3; NaN: predicted as described above.
   double gas_volume_m3 = missing();
+  /// The subject's stature (m) when known, for measure() (measure.hpp) to use in the BMI and the
+  /// lung volume instead of the mesh's head-to-soles height, which a flexed pose shortens (a
+  /// posed body's BMI then rises and body_fat's density with it: 4.8 % too light on one test
+  /// pose). NaN: the measured height (right for a body in its rest pose or standing upright).
+  double known_stature_m = missing();
   int max_iterations = 100;
   double tolerance_kg = 1e-9;
 };
 
 struct weight_estimate {
-  weight_model model = weight_model::density_only;
+  weight_model model = weight_model::body_fat;
   double weight_kg = missing();
   double bmi = missing();              ///< of the estimated weight
+  double stature_m = missing();        ///< the stature the BMI used
   double density_kg_m3 = missing();    ///< weight / mesh volume (the effective density)
   double body_fat_percent = missing(); ///< body_fat only
   double tissue_density_kg_m3 = missing();  ///< body_fat only: Siri's D
@@ -172,6 +181,7 @@ struct weight_estimate {
     }
   }
   e.bmi = e.weight_kg / h2;
+  e.stature_m = height_m;
   e.density_kg_m3 = e.weight_kg / volume_m3;
   if (opt.model != weight_model::body_fat) e.converged = true;
   return e;

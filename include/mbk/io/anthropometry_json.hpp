@@ -4,7 +4,7 @@
 //   {"body": "procedural", "source": "rest_pose", "frame": null,
 //    "shape": {"names": [...], "values": [...]}, "fit": null,
 //    "height_m", "volume_m3", "weight_kg", "bmi_kg_m2",
-//    "weight_model": {"model", "density_kg_m3", "body_fat_percent", "tissue_density_kg_m3",
+//    "weight_model": {"model", "stature_m" (the stature of the BMI), "density_kg_m3", "body_fat_percent", "tissue_density_kg_m3",
 //                     "gas_volume_m3", "age_years_used", "sex", "iterations", "converged"},
 //    "<name>_circumference_m" (tape: convex hull in the plane), "<name>_loop_m" (the loop itself),
 //    "<name>_m" for each length (height, shoulder_width, arm_length, torso_length, ...),
@@ -129,7 +129,8 @@ inline void vector3(std::string& out, const Vector3d& v) {
   J::key(out, "weight_model");
   out += "{\"model\": ";
   J::string(out, anthropometry::to_string(m.weight.model));
-  const std::pair<const char*, double> weight_fields[] = {{"density_kg_m3", m.weight.density_kg_m3},
+  const std::pair<const char*, double> weight_fields[] = {{"stature_m", m.weight.stature_m},
+                                                          {"density_kg_m3", m.weight.density_kg_m3},
                                                           {"body_fat_percent", m.weight.body_fat_percent},
                                                           {"tissue_density_kg_m3", m.weight.tissue_density_kg_m3},
                                                           {"gas_volume_m3", m.weight.gas_volume_m3},

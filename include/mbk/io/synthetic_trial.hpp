@@ -9,7 +9,8 @@
 //   ground_truth/subject.json               stature, mass, sex, task, seed and every option
 //   ground_truth/anthropometry.json         height, mass and the measurements of the subject's
 //                                           body: the procedural body of its stature and sex
-//                                           whose girth gives its mass (density 985 kg/m^3)
+//                                           whose girth gives its mass (the default weight
+//                                           model, body_fat, with the subject's sex)
 //   ground_truth/joint_moments.sto          generalised forces of the exact motion (OpenSim's
 //                                           inverse-dynamics columns; synth/true_loads.hpp says
 //                                           how, and which columns are exact; so does its header)
