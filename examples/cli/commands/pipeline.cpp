@@ -307,7 +307,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
                     "stature with the population-mean girth; its weight is a population prior, not a measurement");
     if (!(mass > 0)) mass = anthro.weight.weight_kg;
     json j = mbk::io::to_json(anthro);
-    j["weight_source"] = cfg.mass_kg > 0 ? "config" : "population prior (procedural body, mean girth, density 985 kg/m^3)";
+    j["weight_source"] = cfg.mass_kg > 0 ? "config" : "population prior (procedural body, mean girth, body_fat weight model)";
     j["mass_kg"] = mass;
     mbk::io::write_file_atomically(project / "anthropometry.json", j.dump(2) + "\n");
     return "height " + mbk::pipeline::fixed(height, 3) + " m, weight " + mbk::pipeline::fixed(mass, 1) + " kg (" +
