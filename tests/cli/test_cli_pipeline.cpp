@@ -84,13 +84,11 @@ TEST_CASE("mbk synth writes a Pose2Sim trial with ground truth, mbk pipeline wri
   fs::remove_all(dir);
 }
 
-// Known gap (issue 11): without the scaling stage and a pelvis-tilt prior the hips trade
-// against the lumbar joint (hip flexion ~25-33 deg RMSE on this capture); the branch `pipeline`
-// brings them to ~5 deg. Kept visible as [!mayfail], the bound is not widened: knees and hips
-// within 6 deg RMS (the paper's published 4.2-6.3 deg against markers; the issue's <= 2 deg goal
-// is tracked in docs/accuracy.md, not asserted here).
-TEST_CASE("mbk pipeline recovers knee and hip angles of a synthetic squat-lift within 6 deg RMS",
-          "[cli][pipeline][!mayfail]") {
+// The synthetic squat-lift (3 s, 2 px noise, 10 % occlusion, 2 % outliers, seed 4; deterministic):
+// knees and hips within 6 deg RMS, the upper end of the paper's published 4.2-6.3 deg against
+// markers (measured: hips 5.0 / 4.9, knees 4.0 / 2.6 deg). The issue's <= 2 deg goal is tracked
+// in docs/accuracy.md over tasks, noise levels and seeds, not asserted here.
+TEST_CASE("mbk pipeline recovers knee and hip angles of a synthetic squat-lift within 6 deg RMS", "[cli][pipeline]") {
   const fs::path dir = mbk::test::temp_dir("pipeline_accuracy");
   const fs::path trial = synthesise_and_run(dir);
   const auto acc = nlohmann::json::parse(mbk::io::read_file(trial / "accuracy.json"));

@@ -50,7 +50,10 @@ struct config {
   /// Weak priors (OpenSim IK coordinate tasks towards the default value 0): weights in the IK
   /// objective's units (m^2 per rad^2 with the normalised marker term).
   double pelvis_tilt_prior = 1e-4;
-  double lumbar_prior = 0;  ///< Pose2Sim's BODY_25B setup puts 0.1 on L5_S1_Flex_Ext
+  /// Equal to the tilt prior: where the keypoints leave the trunk's flexion to be split between
+  /// pelvis and lumbar spine, the split is even (a lumbar-to-pelvis ratio near 1 at full forward
+  /// flexion). Pose2Sim's BODY_25B setup puts 0.1 on L5_S1_Flex_Ext.
+  double lumbar_prior = 1e-4;
   // [kinetics]
   bool kinetics = true;                           ///< inverse dynamics with an estimated ground reaction
   std::string kinetics_filter = "butterworth-spline";  ///< opensim | butterworth-spline | butterworth-central
@@ -251,10 +254,15 @@ ik_accuracy = 1e-5            # IK convergence (OpenSim's accuracy)
 # weight/2 * angle^2 with the angle in radians). Two hip keypoints lie on the pelvis tilt axis,
 # so the tilt is only seen through the lumbar joint's small lever and trades off against hip
 # flexion and lumbar flexion; the tilt prior keeps IK out of that flat valley (1e-4: 30 deg of
-# tilt cost as much as 3.7 mm of mean marker error). Pose2Sim's BODY_25B setup instead puts
-# 0.1 on the lumbar flexion, which holds the lumbar near 0 and biases real trunk flexion.
+# tilt cost as much as 3.7 mm of mean marker error). The lumbar prior, equal to it, makes the
+# split of the trunk's flexion that the keypoints cannot see an even one between pelvis and lumbar
+# spine (the two priors' minimum for a given sum; a lumbar-to-pelvis ratio near 1 at full forward
+# flexion). Chosen on synthetic captures (seed 1; docs/accuracy_diagnostics.md, third pass) and
+# checked on held-out ones (seed 2: hip RMSE over the five tasks 4.9 -> 3.6 deg). Pose2Sim's
+# BODY_25B setup instead puts 0.1 on the lumbar flexion alone, which holds the lumbar near 0 and
+# biases real trunk flexion.
 pelvis_tilt_prior = 1e-4
-lumbar_prior = 0
+lumbar_prior = 1e-4
 
 [kinetics]
 enabled = true                # inverse dynamics of the IK motion (writes loads.sto, lumbar_load.json)
