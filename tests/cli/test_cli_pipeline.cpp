@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// 3 s of a squat-lift at 30 fps (no masks: the pipeline does not use them yet) through
+// 3 s of a squat-lift at 30 fps (no masks: the anthropometry stage falls back to its prior) through
 // `mbk synth` and `mbk pipeline`; returns the trial folder.
 fs::path synthesise_and_run(const fs::path& dir) {
   const fs::path trial = dir / "squat";
@@ -100,6 +100,42 @@ TEST_CASE("mbk pipeline recovers knee and hip angles of a synthetic squat-lift w
   fs::remove_all(dir);
 }
 
+TEST_CASE("with masks, mbk pipeline fits the body's girth to the silhouettes: weight within 4 %, hull above the body",
+          "[cli][pipeline][silhouettes]") {
+  // 1 s of a squat (30 frames, masks of the subject's body surface): the weight comes from the
+  // silhouette fit, is near the truth (the prior misses it by ~5 %), and the visual hull of the
+  // masks holds more volume than the fitted body. Corrupt masks exit 1 naming the file.
+  const fs::path dir = mbk::test::temp_dir("pipeline_masks");
+  const fs::path trial = dir / "squat";
+  auto r = mbk::test::run_cli({"synth", "--out", trial.string(), "--task", "squat", "--duration", "1", "--seed", "1"});
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  REQUIRE(fs::exists(trial / "masks/cam01/cam01_000000000000.png"));
+  r = mbk::test::run_cli({"pipeline", trial.string()});
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto anthro = nlohmann::json::parse(mbk::io::read_file(trial / "anthropometry.json"));
+  const auto acc = nlohmann::json::parse(mbk::io::read_file(trial / "accuracy.json"));
+  CHECK(anthro["weight_source"].get<std::string>().find("silhouette fit") != std::string::npos);
+  REQUIRE(anthro["silhouette_fit"].contains("girth"));
+  CHECK(anthro["silhouette_fit"]["frames"].size() >= 1);
+  CHECK(anthro["silhouette_fit"]["hull_to_body_volume_ratio"].get<double>() > 1.0);
+  CHECK(std::abs(acc["weight_error_percent"].get<double>()) < 4.0);
+  // Without silhouettes (config): the prior, said so.
+  mbk::io::write_file_atomically(dir / "prior.toml", "[anthropometry]\nsilhouettes = false\n");
+  r = mbk::test::run_cli({"pipeline", trial.string(), "--config", (dir / "prior.toml").string()});
+  REQUIRE(r.status == 0);
+  const auto prior = nlohmann::json::parse(mbk::io::read_file(trial / "anthropometry.json"));
+  CHECK(prior["weight_source"].get<std::string>().find("population prior") != std::string::npos);
+  CHECK(prior["silhouette_fit"]["skipped"].get<std::string>().find("silhouettes = false") != std::string::npos);
+  // A corrupt mask of a fitted frame (every frame of cam02): exit 1 naming a file of cam02.
+  for (const auto& e : fs::directory_iterator(trial / "masks/cam02")) mbk::io::write_file_atomically(e.path(), "not a png");
+  r = mbk::test::run_cli({"pipeline", trial.string()});
+  CHECK(r.status == 1);
+  CHECK(r.err.find("cam02_0") != std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("mbk pipeline and mbk synth: usage errors exit 2, bad projects and configs exit 1", "[cli][pipeline]") {
   const fs::path dir = mbk::test::temp_dir("pipeline-bad");
   CHECK(mbk::test::run_cli({"synth"}).status == 2);
@@ -133,5 +169,10 @@ TEST_CASE("mbk pipeline and mbk synth: usage errors exit 2, bad projects and con
   CHECK(r.status == 0);
   CHECK(r.out.find("cutoff_hz = 6") != std::string::npos);
   CHECK(r.out.find("[kinetics]") != std::string::npos);
+  CHECK(r.out.find("[anthropometry]") != std::string::npos);
+  mbk::io::write_file_atomically(dir / "frames.toml", "[anthropometry]\nframes = 0\n");
+  r = mbk::test::run_cli({"pipeline", (dir / "empty").string(), "--config", (dir / "frames.toml").string()});
+  CHECK(r.status == 1);
+  CHECK(r.err.find("anthropometry.frames") != std::string::npos);
   fs::remove_all(dir);
 }

@@ -16,6 +16,7 @@
 #include "mbk/io/calibration.hpp"
 #include "mbk/io/camera_matching.hpp"
 #include "mbk/io/json_reader.hpp"
+#include "mbk/io/mask_trial.hpp"
 #include "mbk/io/openpose.hpp"
 #include "mbk/io/pose_trial.hpp"
 #include "support/shared_data.hpp"
@@ -404,4 +405,50 @@ TEST_CASE("the Pose2Sim demo trial reads into 4 calibrated cameras x 100 frames 
   const auto r = mbk::io::read_pose_trial(trial, cams, raw);
   CHECK(r.keypoints.at(0, 0, 0).x() == 505.232);
   CHECK(r.keypoints.at(0, 0, 0).y() == 431.63);
+}
+
+TEST_CASE("mask trials: camera folders matched as pose folders, files by frame number, bad files named",
+          "[openpose][trial][masks]") {
+  const fs::path trial = mbk::test::temp_dir("masks");
+  const auto cams = cameras_named({"cam_02", "cam_01"});
+  CHECK_FALSE(mbk::io::find_mask_trial(trial, cams).has_value());  // no masks/: the pipeline's prior
+  mbk::gray_image m(4, 3);
+  m(1, 2) = 255;
+  for (int c = 1; c <= 2; ++c)
+    for (int f = 5; f < 8; ++f) {
+      if (c == 2 && f == 6) continue;
+      char name[64];
+      std::snprintf(name, sizeof name, "masks/cam%02d/cam%02d_%012d.png", c, c, f);
+      fs::create_directories((trial / name).parent_path());
+      mbk::io::write_png(trial / name, m);
+    }
+  write_text(trial / "masks/cam01/notes.txt", "not a mask");
+  const auto t = mbk::io::find_mask_trial(trial, cams);
+  REQUIRE(t.has_value());
+  REQUIRE(t->cameras() == 2);
+  CHECK(t->file(0, 5).filename() == "cam02_000000000005.png");  // calibration order
+  CHECK(t->has(1, 6));
+  CHECK_FALSE(t->has(0, 6));
+  CHECK_FALSE(t->has(0, 4));
+  CHECK(t->read(1, 7) == m);
+  CHECK_THROWS_AS(t->read(0, 6), mbk::invalid_argument);
+  // A corrupt PNG: parse_error naming the file.
+  write_text(trial / "masks/cam02/cam02_000000000007.png", "\x89PNG\r\n\x1a\nbroken");
+  try {
+    (void)t->read(0, 7);
+    FAIL("expected a parse_error");
+  } catch (const mbk::parse_error& e) {
+    CHECK(std::string(e.what()).find("cam02_000000000007.png") != std::string::npos);
+  }
+  // A camera without a folder: parse_error naming the camera.
+  const auto three = cameras_named({"cam_01", "cam_02", "cam_03"});
+  try {
+    (void)mbk::io::find_mask_trial(trial, three);
+    FAIL("expected a parse_error");
+  } catch (const mbk::parse_error& e) {
+    CHECK(std::string(e.what()).find("cam_03") != std::string::npos);
+  }
+  // Two files of one frame: parse_error.
+  mbk::io::write_png(trial / "masks/cam01/cam01_b_000000000005.png", m);
+  CHECK_THROWS_AS(mbk::io::find_mask_trial(trial, cams), mbk::parse_error);
 }

@@ -10,9 +10,11 @@
 
 #include "mbk/body/procedural_body.hpp"
 #include "mbk/body/forward.hpp"
+#include "mbk/body/silhouette_fit.hpp"
 #include "mbk/mesh/mass_properties.hpp"
 #include "mbk/mesh/primitives.hpp"
 #include "mbk/render/distance_transform.hpp"
+#include "mbk/render/mask_crop.hpp"
 #include "mbk/render/rasterizer.hpp"
 #include "mbk/render/visual_hull.hpp"
 #include "mbk/synth/camera_rig.hpp"
@@ -180,5 +182,86 @@ TEST_CASE("the visual hull never grows when a camera is added, and contains the 
     // corner-fraction count of the boundary cells.
     CHECK(hull.volume_m3 + hull.boundary_volume_m3 >= body_volume);
     previous = hull.volume_m3;
+  }
+}
+
+TEST_CASE("the signed distance sampled from a window equals the whole transform's near the outline", "[render][distance]") {
+  const auto seed = GENERATE(take(20, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  const gray_image m = random_blobs(rng, 40, 30, 6);
+  const auto sdf = mbk::render::signed_distance(m);
+  std::uniform_real_distribution<double> ux(-1.0, 40.0), uy(-1.0, 30.0);
+  int near = 0;
+  for (int i = 0; i < 400; ++i) {
+    const double x = ux(rng), y = uy(rng);
+    const double full = sdf.sample(x, y), local = mbk::render::sample_signed_distance_near(m, x, y, 4);
+    CAPTURE(x, y, full, local);
+    if (std::isfinite(local)) {
+      CHECK(local == Approx(full).margin(1e-6));  // exact whenever it answers
+      near += std::abs(full) < 1.5;
+    } else {
+      CHECK(std::abs(full) > 2.0);  // it only declines far from the outline (4 px less a diagonal step)
+    }
+  }
+  CHECK(near > 0);
+}
+
+TEST_CASE("a view cropped to its mask projects as the full view shifted, with the same pixels", "[render][crop]") {
+  const auto seed = GENERATE(take(10, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  mbk::synth::camera_rig_options ro;  // distorted cameras
+  const auto rig = mbk::synth::method_camera_rig(ro);
+  const auto& cam = rig[std::size_t(seed % 4)];
+  const gray_image m = random_blobs(rng, index_t(cam.image_size().x()), index_t(cam.image_size().y()), 3);
+  const index_t margin = index_t(seed % 30);
+  const auto crop = mbk::render::crop_to_mask(cam, m, margin);
+  REQUIRE(crop.has_value());
+  index_t inside_full = 0, inside_crop = 0;
+  for (auto p : m.pixels()) inside_full += p != 0;
+  for (auto p : crop->mask.pixels()) inside_crop += p != 0;
+  CHECK(inside_crop == inside_full);  // the crop holds every mask pixel
+  for (index_t y = 0; y < crop->mask.height(); ++y)
+    for (index_t x = 0; x < crop->mask.width(); x += 7) REQUIRE(crop->mask(x, y) == m(x + crop->x0, y + crop->y0));
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 20; ++i) {
+    const mbk::Vec3<double> X(u(rng), u(rng), 1.0 + u(rng));
+    const mbk::Vec2<double> full = cam.project(X), shifted = crop->camera.project(X);
+    CHECK((shifted + mbk::Vec2<double>(double(crop->x0), double(crop->y0)) - full).norm() < 1e-9);
+  }
+  CHECK_FALSE(mbk::render::crop_to_mask(cam, gray_image(8, 8), 2).has_value());  // empty mask
+}
+
+TEST_CASE("render_mask (front faces, no depth test) equals the z-buffer silhouette of a closed body", "[render][mask]") {
+  const auto seed = GENERATE(take(6, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  mbk::synth::camera_rig_options ro;
+  ro.width = 960;
+  ro.height_px = 540;
+  ro.facing_focal_px = 350;
+  ro.lateral_focal_px = 250;
+  const auto rig = mbk::synth::method_camera_rig(ro);
+  const auto m = mbk::body::make_procedural_body<double>({1});
+  mbk::body::body_parameters<double> p(m);
+  p.beta = mbk::body::procedural_beta({1.75 + 0.2 * u(rng), 0.2 * u(rng), u(rng)});
+  p.theta[2] = M_PI / 2 + u(rng);
+  for (const char* j : {"shoulder_l", "elbow_r", "hip_l", "knee_r"})
+    for (int c = 0; c < 3; ++c) p.theta[3 * m.joint_index(j) + c] = 0.5 * u(rng);
+  mbk::body::body_workspace<double> ws(m);
+  mbk::RowsX3<double> v(m.vertices(), 3);
+  mbk::body::forward(m, p, ws, v);
+  for (const auto& cam : rig) {
+    const gray_image z = render(cam, v.rowwise(), m.faces.rowwise()), front = mbk::body::render_mask(cam, v, m.faces);
+    index_t differ = 0, area = 0;
+    for (std::size_t i = 0; i < z.pixels().size(); ++i) {
+      differ += (z.pixels()[i] != 0) != (front.pixels()[i] != 0);
+      area += z.pixels()[i] != 0;
+    }
+    CAPTURE(cam.name(), differ, area);
+    // Pixel centres exactly on an edge shared by a front and a back face may go either way.
+    CHECK(differ <= area / 2000 + 2);
   }
 }

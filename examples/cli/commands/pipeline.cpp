@@ -39,6 +39,7 @@
 #include "mbk/triangulation/skeleton_triangulation.hpp"
 #include "mbk/triangulation/statistics.hpp"
 #include "mbk/io/lumbar_report.hpp"
+#include "pipeline/body_fit.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/kinetics.hpp"
 #include "pipeline/report.hpp"
@@ -302,16 +303,47 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
   });
   log.run("anthropometry", [&] {
     const mbk::anthropometry::procedural_measurer pm;
-    anthro = pm.measure_shape({height, 0.0, cfg.sex});
-    notes.push_back("anthropometry: no silhouette fitting yet, so the body is the procedural body of the estimated "
-                    "stature with the population-mean girth; its weight is a population prior, not a measurement");
+    std::optional<mbk::pipeline::silhouette_body_result> fitted;
+    std::string why = "the project has no masks/ folder";
+    if (!cfg.silhouettes) why = "anthropometry.silhouettes = false";
+    else if (const auto masks = mbk::io::find_mask_trial(project, cams)) {
+      for (const auto& n : masks->notes()) notes.push_back("masks: " + n);
+      mbk::pipeline::silhouette_body_options so;
+      so.frames = cfg.silhouette_frames;
+      so.loss_scale_px = cfg.silhouette_loss_px;
+      so.crop_margin_px = cfg.silhouette_crop_margin_px;
+      so.visual_hull = cfg.visual_hull;
+      so.hull_cell_m = cfg.hull_cell_m;
+      so.hull_refinements = cfg.hull_refinements;
+      fitted = mbk::pipeline::fit_body_to_silhouettes(pm.model, pm, cams, *masks, poses.keypoints, cfg.likelihood_threshold, filtered,
+                                                      poses.first_frame, height,
+                                                      cfg.sex, so, why);
+    }
+    json j;
+    std::string source;
+    if (fitted) {
+      anthro = fitted->measurements;
+      source = "silhouette fit (procedural body, girth " + mbk::pipeline::fixed(fitted->shape.girth, 3) + " from the masks of " +
+               std::to_string(fitted->frames.size()) + " frames, body_fat weight model)";
+      j = mbk::io::to_json(anthro);
+      j["silhouette_fit"] = mbk::pipeline::silhouette_json(*fitted);
+    } else {
+      anthro = pm.measure_shape({height, 0.0, cfg.sex});
+      source = "population prior (procedural body, mean girth, body_fat weight model)";
+      notes.push_back("anthropometry: no silhouette fit (" + why + "), so the body is the procedural body of the estimated "
+                      "stature with the population-mean girth; its weight is a population prior, not a measurement");
+      j = mbk::io::to_json(anthro);
+      j["silhouette_fit"] = {{"skipped", why}};
+    }
     if (!(mass > 0)) mass = anthro.weight.weight_kg;
-    json j = mbk::io::to_json(anthro);
-    j["weight_source"] = cfg.mass_kg > 0 ? "config" : "population prior (procedural body, mean girth, body_fat weight model)";
+    j["weight_source"] = cfg.mass_kg > 0 ? "config" : source;
     j["mass_kg"] = mass;
     mbk::io::write_file_atomically(project / "anthropometry.json", j.dump(2) + "\n");
+    std::string check;
+    if (fitted && j["silhouette_fit"].contains("hull_to_body_volume_ratio"))
+      check = "; visual hull / fitted body volume " + mbk::pipeline::fixed(j["silhouette_fit"]["hull_to_body_volume_ratio"].get<double>(), 3);
     return "height " + mbk::pipeline::fixed(height, 3) + " m, weight " + mbk::pipeline::fixed(mass, 1) + " kg (" +
-           j["weight_source"].get<std::string>() + ")";
+           j["weight_source"].get<std::string>() + ")" + check;
   });
   std::optional<mbk::pipeline::kinetics_result> loads;
   log.run("kinetics", [&] {

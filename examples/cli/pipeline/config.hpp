@@ -54,6 +54,14 @@ struct config {
   /// pelvis and lumbar spine, the split is even (a lumbar-to-pelvis ratio near 1 at full forward
   /// flexion). Pose2Sim's BODY_25B setup puts 0.1 on L5_S1_Flex_Ext.
   double lumbar_prior = 1e-4;
+  // [anthropometry]
+  bool silhouettes = true;          ///< fit the body's girth to masks/ when the project has them
+  int silhouette_frames = 4;        ///< frames whose silhouettes are fitted
+  double silhouette_loss_px = 4;    ///< Huber scale of the outline distance
+  int silhouette_crop_margin_px = 24;
+  bool visual_hull = true;          ///< the visual-hull volume check
+  double hull_cell_m = 0.02;
+  int hull_refinements = 2;
   // [kinetics]
   bool kinetics = true;                           ///< inverse dynamics with an estimated ground reaction
   std::string kinetics_filter = "butterworth-spline";  ///< opensim | butterworth-spline | butterworth-central
@@ -190,6 +198,16 @@ inline void only_keys(const std::string& file, const toml::table& t, const std::
       read_number(file, *t, section, "ik_accuracy", c.ik_accuracy, 1e-12, 1);
       read_number(file, *t, section, "pelvis_tilt_prior", c.pelvis_tilt_prior, 0, 1e3);
       read_number(file, *t, section, "lumbar_prior", c.lumbar_prior, 0, 1e3);
+    } else if (section == "anthropometry") {
+      only_keys(file, *t, section, {"silhouettes", "frames", "loss_scale_px", "crop_margin_px", "visual_hull", "hull_cell_m",
+                                    "hull_refinements"});
+      read_bool(file, *t, section, "silhouettes", c.silhouettes);
+      read_number(file, *t, section, "frames", c.silhouette_frames, 1, 64);
+      read_number(file, *t, section, "loss_scale_px", c.silhouette_loss_px, 0.1, 100);
+      read_number(file, *t, section, "crop_margin_px", c.silhouette_crop_margin_px, 2, 1000);
+      read_bool(file, *t, section, "visual_hull", c.visual_hull);
+      read_number(file, *t, section, "hull_cell_m", c.hull_cell_m, 0.002, 0.2);
+      read_number(file, *t, section, "hull_refinements", c.hull_refinements, 0, 5);
     } else if (section == "kinetics") {
       only_keys(file, *t, section, {"enabled", "filter", "cutoff_hz", "extensor_moment_arm_m", "hand_load_kg"});
       read_bool(file, *t, section, "enabled", c.kinetics);
@@ -201,7 +219,8 @@ inline void only_keys(const std::string& file, const toml::table& t, const std::
       read_number(file, *t, section, "hand_load_kg", c.hand_load_kg, 0, 100);
     } else {
       fail(file, n, section,
-           "unknown section (expected project, triangulation, filtering, augmentation, subject, scaling, kinematics, kinetics)");
+           "unknown section (expected project, triangulation, filtering, augmentation, subject, scaling, kinematics, "
+           "anthropometry, kinetics)");
     }
   }
   return c;
@@ -263,6 +282,20 @@ ik_accuracy = 1e-5            # IK convergence (OpenSim's accuracy)
 # biases real trunk flexion.
 pelvis_tilt_prior = 1e-4
 lumbar_prior = 1e-4
+
+[anthropometry]
+# With masks/<camera>/*.png in the project (binary person masks, e.g. mbk synth's), the built-in
+# body's girth is fitted to the silhouettes of a few frames (poses from a body fit to the 3D
+# keypoints, held), and the weight is the fitted body's (its volume through the body_fat weight
+# model); without masks the weight is a population prior (the mean girth at the stature), and the
+# report says so.
+silhouettes = true            # false: always the population prior
+frames = 4                    # frames fitted, spread over the trial (every keypoint triangulated)
+loss_scale_px = 4             # Huber scale of the outline distance (pixels)
+crop_margin_px = 24           # each view is fitted in its mask's bounding box plus this margin
+visual_hull = true            # independent check: visual-hull volume of the masks per frame
+hull_cell_m = 0.02            # its coarse voxel (m): finer than the thinnest limb seen
+hull_refinements = 2          # splits of the voxels on the hull's boundary (cell / 4)
 
 [kinetics]
 enabled = true                # inverse dynamics of the IK motion (writes loads.sto, lumbar_load.json)

@@ -36,6 +36,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -268,12 +269,54 @@ class problem {
   return uni == 0 ? 1.0 : static_cast<double>(inter) / static_cast<double>(uni);
 }
 
-/// Renders the mesh (vertices V x 3, the model's faces) as a binary mask in `cam`'s image.
+namespace detail::silhouette {
+
+/// What the outline selection needs of one view: every vertex's pixel (NaN behind the camera),
+/// which faces are turned towards the camera, and the rendered mask.
+struct view_projection {
+  std::vector<Vec2<double>> pixel;
+  std::vector<std::uint8_t> front;
+  gray_image mask;
+};
+
+/// Projects a closed mesh into `cam` and renders its mask from the front faces only: for a closed
+/// mesh every ray that meets the surface enters it through a front face, so their union is the
+/// silhouette, without a depth test and with half the triangles.
+template <class C>
+void project_view(const C& cam, const RowsX3<double>& vertices, const face_list& faces, view_projection& out) {
+  const index_t V = vertices.rows(), F = faces.rows();
+  const Mat34<double> P = cam.projection().template cast<double>();
+  out.pixel.resize(static_cast<std::size_t>(V));
+  for (index_t v = 0; v < V; ++v) {
+    const Vec3<double> X = vertices.row(v).transpose();
+    out.pixel[static_cast<std::size_t>(v)] =
+        P.row(2).head<3>().dot(X) + P(2, 3) > 0
+            ? Vec2<double>(cam.project(X.template cast<typename C::scalar_type>()).template cast<double>())
+            : Vec2<double>::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+  const Vec3<double> centre = cam.position().template cast<double>();
+  out.front.resize(static_cast<std::size_t>(F));
+  out.mask = gray_image(static_cast<index_t>(cam.image_size().x()), static_cast<index_t>(cam.image_size().y()));
+  for (index_t f = 0; f < F; ++f) {
+    const Vec3<double> a = vertices.row(faces(f, 0)).transpose(), b = vertices.row(faces(f, 1)).transpose(),
+                       c = vertices.row(faces(f, 2)).transpose();
+    const bool front = (b - a).cross(c - a).dot(centre - a) > 0;
+    out.front[static_cast<std::size_t>(f)] = front;
+    if (front)
+      render::for_each_covered_pixel(out.pixel[static_cast<std::size_t>(faces(f, 0))], out.pixel[static_cast<std::size_t>(faces(f, 1))],
+                                     out.pixel[static_cast<std::size_t>(faces(f, 2))], out.mask.width(), out.mask.height(),
+                                     [&](index_t x, index_t y, double, double, double) { out.mask(x, y) = 255; });
+  }
+}
+
+}  // namespace detail::silhouette
+
+/// Renders a closed mesh (vertices V x 3, the model's faces) as a binary mask in `cam`'s image.
 template <class C>
 [[nodiscard]] gray_image render_mask(const C& cam, const RowsX3<double>& vertices, const face_list& faces) {
-  render::depth_buffer buf(static_cast<index_t>(cam.image_size().x()), static_cast<index_t>(cam.image_size().y()));
-  render::rasterize(cam, vertices.rowwise(), faces.rowwise(), 1, buf);
-  return buf.mask(1);
+  detail::silhouette::view_projection p;
+  detail::silhouette::project_view(cam, vertices, faces, p);
+  return std::move(p.mask);
 }
 
 /// Fits the shape directions `options.shape_basis` to the silhouettes of `frames` (see the file
@@ -321,6 +364,7 @@ template <RealScalar Real, class C>
 
   std::vector<D::outline_point> points;
   std::vector<std::uint8_t> mark(static_cast<std::size_t>(V));
+  D::view_projection proj;
   // Selects the outline vertices of every view at z (and the IoU of every view when `iou`).
   const auto select = [&](const VecX<double>& z, std::vector<double>* iou) {
     points.clear();
@@ -329,30 +373,29 @@ template <RealScalar Real, class C>
       vertices_at(fi, z);
       for (std::size_t vi = 0; vi < frames[fi].views.size(); ++vi) {
         const auto& view = frames[fi].views[vi];
-        const gray_image rendered = render_mask(*view.camera, verts, m.faces);
+        D::project_view(*view.camera, verts, m.faces, proj);
+        const gray_image& rendered = proj.mask;
         if (iou) iou->push_back(mask_iou(rendered, *view.mask));
-        const render::float_image rendered_sdf = render::signed_distance(rendered);
-        const Vec3<double> centre = view.camera->position().template cast<double>();
-        std::vector<double> facing(static_cast<std::size_t>(m.faces.rows()));
-        for (index_t f = 0; f < m.faces.rows(); ++f) {
-          const Vec3<double> a = verts.row(m.faces(f, 0)).transpose(), b = verts.row(m.faces(f, 1)).transpose(),
-                             c = verts.row(m.faces(f, 2)).transpose();
-          facing[static_cast<std::size_t>(f)] = (b - a).cross(c - a).dot(centre - a);
-        }
+        std::optional<render::float_image> rendered_sdf;  // only when a local sample is not exact
         std::fill(mark.begin(), mark.end(), std::uint8_t{0});
         for (const auto& e : edges)
-          if ((facing[static_cast<std::size_t>(e.f0)] > 0) != (facing[static_cast<std::size_t>(e.f1)] > 0))
+          if (proj.front[static_cast<std::size_t>(e.f0)] != proj.front[static_cast<std::size_t>(e.f1)])
             mark[static_cast<std::size_t>(e.a)] = mark[static_cast<std::size_t>(e.b)] = 1;
         for (index_t v = 0; v < V; ++v) {
           if (!mark[static_cast<std::size_t>(v)]) continue;
-          const Vec2<double> q =
-              view.camera->project(Vec3<double>(verts.row(v).transpose()).template cast<typename C::scalar_type>())
-                  .template cast<double>();
+          const Vec2<double>& q = proj.pixel[static_cast<std::size_t>(v)];
           if (!q.allFinite() || q.x() < 0 || q.y() < 0 || q.x() > double(rendered.width() - 1) ||
               q.y() > double(rendered.height() - 1))
             continue;
-          if (D::near_outline(rendered, q, o.outline_band))
-            points.push_back({static_cast<index_t>(fi), static_cast<index_t>(vi), v, rendered_sdf.sample(q.x(), q.y())});
+          if (!D::near_outline(rendered, q, o.outline_band)) continue;
+          // The rendered mask's own signed distance at the vertex: the outline is within the band,
+          // so a window a few pixels wide gives the transform's exact value.
+          double model_sdf = render::sample_signed_distance_near(rendered, q.x(), q.y(), static_cast<index_t>(std::ceil(o.outline_band)) + 3);
+          if (!std::isfinite(model_sdf)) {
+            if (!rendered_sdf) rendered_sdf = render::signed_distance(rendered);
+            model_sdf = rendered_sdf->sample(q.x(), q.y());
+          }
+          points.push_back({static_cast<index_t>(fi), static_cast<index_t>(vi), v, model_sdf});
         }
       }
     }

@@ -106,10 +106,11 @@ namespace fs = std::filesystem;
   return out;
 }
 
-/// Names of the regular .json files of `dir` in natural order, hidden ones skipped. The type of
-/// an entry comes from readdir (d_type), so this costs no stat per file (a trial has thousands);
-/// only a symbolic link, or a file system that does not report types, costs an fstatat.
-[[nodiscard]] inline std::vector<std::string> sorted_json_files(const fs::path& dir) {
+/// Names of the regular files of `dir` ending with `extension` in natural order, hidden ones
+/// skipped. The type of an entry comes from readdir (d_type), so this costs no stat per file (a
+/// trial has thousands); only a symbolic link, or a file system that does not report types, costs
+/// an fstatat.
+[[nodiscard]] inline std::vector<std::string> sorted_files(const fs::path& dir, std::string_view extension = ".json") {
   DIR* d = ::opendir(dir.c_str());
   if (!d) throw io_error(dir.string() + ": cannot list: " + std::strerror(errno));
   std::vector<std::string> out;
@@ -118,7 +119,7 @@ namespace fs = std::filesystem;
     const ::dirent* e = ::readdir(d);
     if (!e) break;
     const std::string_view name(e->d_name);
-    if (name.empty() || name.front() == '.' || !name.ends_with(".json")) continue;
+    if (name.empty() || name.front() == '.' || !name.ends_with(extension)) continue;
     bool regular = e->d_type == DT_REG;
     if (e->d_type == DT_LNK || e->d_type == DT_UNKNOWN) {
       struct ::stat st {};
@@ -158,12 +159,14 @@ struct camera_files {
   std::vector<std::string> name;  // file names in natural order
 };
 
-[[nodiscard]] inline camera_files list_frames(const fs::path& folder) {
+/// The files of `folder` ending with `extension` and the frame number in each name (its last
+/// digit run); a name without one, or two files of one frame, is a parse_error.
+[[nodiscard]] inline camera_files list_frames(const fs::path& folder, std::string_view extension = ".json") {
   camera_files out;
-  out.name = sorted_json_files(folder);
+  out.name = sorted_files(folder, extension);
   for (const auto& name : out.name) {
-    // The stem: every listed name ends with ".json".
-    const auto n = detail::camera_match::last_number(std::string_view(name).substr(0, name.size() - 5));
+    // The stem: every listed name ends with the extension.
+    const auto n = detail::camera_match::last_number(std::string_view(name).substr(0, name.size() - extension.size()));
     if (!n || *n > 1'000'000'000'000ULL)
       throw parse_error((folder / name).string(), 0, "", "expected a frame number in the file name (its last digit run)");
     out.frame.push_back(static_cast<index_t>(*n));
@@ -263,14 +266,19 @@ struct camera_files {
   return d::read_cameras(std::move(trial), std::move(names), opt);
 }
 
-/// Reads a trial folder for the cameras of a calibration: Keypoints2D camera c is cams[c].
-[[nodiscard]] inline pose_trial read_pose_trial(const std::filesystem::path& trial_dir, const CameraSet& cams,
-                                                const pose_trial_options& opt = {}) {
+/// The sub-folders of `dir` matched to calibration cameras (match_camera_folders' rules): one
+/// folder per camera in the calibration's order, the rule that matched, and notes (natural-order
+/// matching, folders left unused). A camera without a folder is a parse_error naming it.
+struct camera_subfolders {
+  std::vector<std::filesystem::path> folders;
+  camera_match_rule rule = camera_match_rule::exact;
+  std::vector<std::string> notes;
+};
+[[nodiscard]] inline camera_subfolders match_camera_subfolders(const std::filesystem::path& dir,
+                                                               const std::vector<std::string>& camera_names) {
   namespace d = detail::pose_trial_impl;
-  pose_trial trial;
-  trial.pose_folder = d::pose_folder(trial_dir, opt.source);
-  const auto folders = d::sorted_folders(trial.pose_folder);
-  std::vector<std::string> folder_names, camera_names = cams.names();
+  const auto folders = d::sorted_folders(dir);
+  std::vector<std::string> folder_names;
   for (const auto& f : folders) folder_names.push_back(f.filename().string());
   const auto m = match_camera_folders(camera_names, folder_names);
   if (!m) {
@@ -284,16 +292,31 @@ struct camera_files {
         break;
       }
     }
-    throw parse_error(trial.pose_folder.string(), 0, lacking,
+    throw parse_error(dir.string(), 0, lacking,
                       "missing camera folder: no folder matches calibration camera '" + lacking + "' (" +
                           std::to_string(camera_names.size()) + " cameras, folders: " + d::join_names(folders) + ")");
   }
-  trial.matching = m->rule;
-  for (std::size_t idx : m->folder_of) trial.camera_folders.push_back(folders[idx]);
+  camera_subfolders out;
+  out.rule = m->rule;
+  for (std::size_t idx : m->folder_of) out.folders.push_back(folders[idx]);
   if (m->rule == camera_match_rule::natural_order)
-    trial.notes.push_back("camera folders matched to the calibration by natural sort order: no names matched");
+    out.notes.push_back("camera folders matched to the calibration by natural sort order: no names matched");
   for (std::size_t idx : m->unused_folders)
-    trial.notes.push_back("folder " + folders[idx].filename().string() + " matches no calibration camera (ignored)");
+    out.notes.push_back("folder " + folders[idx].filename().string() + " matches no calibration camera (ignored)");
+  return out;
+}
+
+/// Reads a trial folder for the cameras of a calibration: Keypoints2D camera c is cams[c].
+[[nodiscard]] inline pose_trial read_pose_trial(const std::filesystem::path& trial_dir, const CameraSet& cams,
+                                                const pose_trial_options& opt = {}) {
+  namespace d = detail::pose_trial_impl;
+  pose_trial trial;
+  trial.pose_folder = d::pose_folder(trial_dir, opt.source);
+  std::vector<std::string> camera_names = cams.names();
+  auto matched = match_camera_subfolders(trial.pose_folder, camera_names);
+  trial.matching = matched.rule;
+  trial.camera_folders = std::move(matched.folders);
+  trial.notes = std::move(matched.notes);
   return d::read_cameras(std::move(trial), std::move(camera_names), opt);
 }
 

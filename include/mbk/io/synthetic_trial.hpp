@@ -82,12 +82,11 @@ namespace mbk::io {
 /// The ground-truth anthropometry of a synthetic subject (see the file comment).
 [[nodiscard]] inline nlohmann::json subject_anthropometry(const synth::subject_options& s) {
   const anthropometry::procedural_measurer pm;
-  const double girth = pm.girth_for_mass(s.stature, s.sex, s.mass);
-  MBK_EXPECTS(std::isfinite(girth), "subject mass", s.mass, "expected a mass the procedural body can have at this stature");
-  nlohmann::json j = to_json(pm.measure_shape({s.stature, girth, s.sex}));
+  const body::procedural_shape shape = synth::subject_shape(s, pm);
+  nlohmann::json j = to_json(pm.measure_shape(shape));
   j["height_m"] = s.stature;
   j["mass_kg"] = s.mass;
-  j["girth"] = girth;
+  j["girth"] = shape.girth;
   j["sex"] = s.sex;
   return j;
 }

@@ -141,4 +141,39 @@ inline void squared_distance_1d(double* f, index_t n, index_t stride, std::vecto
   return out;
 }
 
+namespace detail::edt {
+
+/// signed_distance(mask) at pixel (x, y) from the pixels within `radius` (Chebyshev) of it: exact
+/// when the nearest pixel of the other label lies within `radius` (Euclidean), since every pixel
+/// nearer than that is then in the window too; NaN otherwise.
+[[nodiscard]] inline double local_signed_distance(const gray_image& mask, index_t x, index_t y, index_t radius) {
+  const bool inside = mask(x, y) != 0;
+  index_t best = std::numeric_limits<index_t>::max();
+  for (index_t yy = std::max<index_t>(0, y - radius); yy <= std::min(mask.height() - 1, y + radius); ++yy)
+    for (index_t xx = std::max<index_t>(0, x - radius); xx <= std::min(mask.width() - 1, x + radius); ++xx)
+      if ((mask(xx, yy) != 0) != inside) best = std::min(best, (xx - x) * (xx - x) + (yy - y) * (yy - y));
+  if (best > radius * radius) return std::numeric_limits<double>::quiet_NaN();
+  const double d = std::sqrt(static_cast<double>(best));
+  return static_cast<double>(static_cast<float>(inside ? 0.5 - d : d - 0.5));
+}
+
+}  // namespace detail::edt
+
+/// signed_distance(mask).sample(x, y) computed from the pixels near (x, y) only (no transform of
+/// the whole image): exact when the outline passes within `radius` pixels of the four pixels the
+/// bilinear sample reads (e.g. at a point known to lie near the outline), NaN otherwise.
+[[nodiscard]] inline double sample_signed_distance_near(const gray_image& mask, double x, double y, index_t radius) {
+  MBK_EXPECTS(!mask.empty() && radius >= 1, "mask", mask.width(), "expected a non-empty mask and radius >= 1");
+  const index_t w = mask.width(), h = mask.height();
+  // The same clamping and corner choice as float_image::sample.
+  const double cx = std::clamp(x, 0.0, static_cast<double>(w - 1)), cy = std::clamp(y, 0.0, static_cast<double>(h - 1));
+  const auto x0 = std::min(static_cast<index_t>(cx), std::max<index_t>(w - 2, 0));
+  const auto y0 = std::min(static_cast<index_t>(cy), std::max<index_t>(h - 2, 0));
+  const index_t x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+  const double fx = cx - static_cast<double>(x0), fy = cy - static_cast<double>(y0);
+  const double a = detail::edt::local_signed_distance(mask, x0, y0, radius), b = detail::edt::local_signed_distance(mask, x1, y0, radius),
+               c = detail::edt::local_signed_distance(mask, x0, y1, radius), d = detail::edt::local_signed_distance(mask, x1, y1, radius);
+  return (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
+}
+
 }  // namespace mbk::render

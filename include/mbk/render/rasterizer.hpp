@@ -76,6 +76,34 @@ template <ProjectiveCamera C>
   return double(P(2, 0)) * X.x() + double(P(2, 1)) * X.y() + double(P(2, 2)) * X.z() + double(P(2, 3));
 }
 
+/// Calls visit(x, y, l0, l1, l2) for every pixel centre of a w x h image inside the triangle of
+/// pixels (a, b, c), with its barycentric coordinates (edges included). Degenerate (edge-on)
+/// triangles cover no pixel centre.
+template <class Visit>
+void for_each_covered_pixel(const Vec2<double>& a, const Vec2<double>& b, const Vec2<double>& c, index_t w, index_t h,
+                            Visit&& visit) {
+  if (!(a.allFinite() && b.allFinite() && c.allFinite())) return;
+  // Signed doubled area.
+  const double area = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+  if (std::abs(area) < 1e-12) return;
+  const double x0 = std::max(0.0, std::ceil(std::min({a.x(), b.x(), c.x()})));
+  const double x1 = std::min(double(w - 1), std::floor(std::max({a.x(), b.x(), c.x()})));
+  const double y0 = std::max(0.0, std::ceil(std::min({a.y(), b.y(), c.y()})));
+  const double y1 = std::min(double(h - 1), std::floor(std::max({a.y(), b.y(), c.y()})));
+  if (x0 > x1 || y0 > y1) return;
+  const double inv_area = 1.0 / area;
+  for (double y = y0; y <= y1; y += 1.0) {
+    for (double x = x0; x <= x1; x += 1.0) {
+      // Barycentric coordinates from the edge functions (same sign as area inside).
+      const double l0 = ((b.x() - x) * (c.y() - y) - (b.y() - y) * (c.x() - x)) * inv_area;
+      const double l1 = ((c.x() - x) * (a.y() - y) - (c.y() - y) * (a.x() - x)) * inv_area;
+      const double l2 = 1.0 - l0 - l1;
+      if (l0 < 0 || l1 < 0 || l2 < 0) continue;
+      visit(index_t(x), index_t(y), l0, l1, l2);
+    }
+  }
+}
+
 /// Draws every triangle of (vertices, faces) into `target` with label `lab` (1..255).
 template <CameraModel C, mesh::PointRange V, mesh::TriangleRange F>
 void rasterize(const C& cam, const V& vertices, const F& faces, std::uint8_t lab, depth_buffer& target) {
@@ -83,9 +111,10 @@ void rasterize(const C& cam, const V& vertices, const F& faces, std::uint8_t lab
   const index_t nv = mesh::count_of(vertices);
   std::vector<Vec2<double>> px(static_cast<std::size_t>(nv));
   std::vector<double> inv_z(static_cast<std::size_t>(nv));
+  const Mat34<double> P = cam.projection().template cast<double>();
   for (index_t i = 0; i < nv; ++i) {
     const Vec3<double> X = mesh::point_at<double>(vertices, i);
-    const double z = camera_depth(cam, X);
+    const double z = P.row(2).head<3>().dot(X) + P(2, 3);  // camera_depth
     px[std::size_t(i)] = z > 0 ? Vec2<double>(cam.project(X.template cast<typename C::scalar_type>()).template cast<double>())
                                : Vec2<double>::Constant(std::numeric_limits<double>::quiet_NaN());
     inv_z[std::size_t(i)] = z > 0 ? 1.0 / z : 0.0;
@@ -94,31 +123,12 @@ void rasterize(const C& cam, const V& vertices, const F& faces, std::uint8_t lab
   const index_t nf = mesh::count_of(faces);
   for (index_t f = 0; f < nf; ++f) {
     const auto t = mesh::triangle_at(faces, f);
-    const Vec2<double>& a = px[std::size_t(t[0])];
-    const Vec2<double>& b = px[std::size_t(t[1])];
-    const Vec2<double>& c = px[std::size_t(t[2])];
-    if (!(a.allFinite() && b.allFinite() && c.allFinite())) continue;
-    // Signed doubled area; degenerate (edge-on) triangles cover no pixel centre.
-    const double area = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
-    if (std::abs(area) < 1e-12) continue;
-    const double x0 = std::max(0.0, std::ceil(std::min({a.x(), b.x(), c.x()})));
-    const double x1 = std::min(double(w - 1), std::floor(std::max({a.x(), b.x(), c.x()})));
-    const double y0 = std::max(0.0, std::ceil(std::min({a.y(), b.y(), c.y()})));
-    const double y1 = std::min(double(h - 1), std::floor(std::max({a.y(), b.y(), c.y()})));
-    if (x0 > x1 || y0 > y1) continue;
     const double iz0 = inv_z[std::size_t(t[0])], iz1 = inv_z[std::size_t(t[1])], iz2 = inv_z[std::size_t(t[2])];
-    const double inv_area = 1.0 / area;
-    for (double y = y0; y <= y1; y += 1.0) {
-      for (double x = x0; x <= x1; x += 1.0) {
-        // Barycentric coordinates from the edge functions (same sign as area inside).
-        const double l0 = ((b.x() - x) * (c.y() - y) - (b.y() - y) * (c.x() - x)) * inv_area;
-        const double l1 = ((c.x() - x) * (a.y() - y) - (c.y() - y) * (a.x() - x)) * inv_area;
-        const double l2 = 1.0 - l0 - l1;
-        if (l0 < 0 || l1 < 0 || l2 < 0) continue;
-        const double iz = l0 * iz0 + l1 * iz1 + l2 * iz2;
-        target.test_and_set(index_t(x), index_t(y), static_cast<float>(1.0 / iz), lab);
-      }
-    }
+    for_each_covered_pixel(px[std::size_t(t[0])], px[std::size_t(t[1])], px[std::size_t(t[2])], w, h,
+                           [&](index_t x, index_t y, double l0, double l1, double l2) {
+                             const double iz = l0 * iz0 + l1 * iz1 + l2 * iz2;
+                             target.test_and_set(x, y, static_cast<float>(1.0 / iz), lab);
+                           });
   }
 }
 

@@ -6,7 +6,9 @@
 // model markers; eyes and ears from the body tables, fixed on the head) -> for every camera,
 // render the capsule body and the box into a z-buffer (render/rasterizer.hpp) -> each keypoint's
 // exact pixel and visibility (hidden by the body or the box, or outside the image) -> the
-// silhouette mask (the subject's pixels not hidden by the box) -> the detector model
+// silhouette mask (the subject's body surface, synth/subject_body.hpp: the procedural body of the
+// subject's stature, sex and mass in the frame's pose, rendered with the box; its pixels not
+// hidden by the box) -> the detector model
 // (synth/detection_model.hpp) over the whole capture. Everything is a function of the options
 // and the seed.
 
@@ -26,6 +28,7 @@
 #include "mbk/synth/camera_rig.hpp"
 #include "mbk/synth/detection_model.hpp"
 #include "mbk/synth/subject.hpp"
+#include "mbk/synth/subject_body.hpp"
 #include "mbk/synth/tasks.hpp"
 
 namespace mbk::synth {
@@ -116,12 +119,17 @@ namespace detail::capture_impl {
 
   cap.views = ideal_views(C, F, K);
   std::vector<render::depth_buffer> buffers(static_cast<std::size_t>(C));
+  render::depth_buffer mask_buffer;
   mesh::triangle_mesh<double> body;
+  std::optional<subject_body> surface;
+  RowsX3<double> surface_vertices;
+  if (o.render_masks && masks) surface.emplace(o.subject);
   for (index_t f = 0; f < F; ++f) {
     body.vertices.clear();
     body.faces.clear();
     for (const capsule& c : subject_capsules(cap.motion, f, o.subject.stature)) append_capsule(body, c);
     const auto box = box_mesh(cap.box, std::size_t(f));
+    if (surface) surface->pose(cap.motion, f, surface_vertices);
     for (index_t c = 0; c < C; ++c) {
       const Camera& cam = cap.cameras[std::size_t(c)];
       auto& buf = buffers[std::size_t(c)];
@@ -139,7 +147,12 @@ namespace detail::capture_impl {
         if (seen) seen = buf.label(index_t(std::lround(q.x())), index_t(std::lround(q.y()))) != 2;
         cap.views.visible[i] = seen ? 1 : 0;
       }
-      if (o.render_masks && masks) masks(c, f, buf.mask(1));
+      if (surface) {
+        mask_buffer.reset(index_t(cam.image_size().x()), index_t(cam.image_size().y()));
+        render::rasterize(cam, surface_vertices.rowwise(), surface->model().faces.rowwise(), 1, mask_buffer);
+        if (!box.vertices.empty()) render::rasterize(cam, box.vertices, box.faces, 2, mask_buffer);
+        masks(c, f, mask_buffer.mask(1));
+      }
     }
   }
   std::vector<std::pair<double, double>> sizes;
