@@ -83,5 +83,7 @@ TEST_CASE("pose_from_kinematics: default coordinates give the anatomical pose", 
     CHECK((J.row(j).transpose() - s.stature * Vec3<double>(t[0], t[2], -t[1])).norm() < 1e-9);
   }
   const index_t sh = m.joint_index("shoulder_l"), wr = m.joint_index("wrist_l");
-  CHECK(std::abs(J(wr, 2) - J(sh, 2)) < 0.01);  // OpenSim z is lateral: the wrist hangs in the shoulder's plane
+  // W = I: OpenSim's frame, y up. The arm hangs (the drop is almost its whole length), where the
+  // mesh's rest A pose would give cos(40 deg) = 0.77 of it.
+  CHECK(J(sh, 1) - J(wr, 1) > 0.95 * (J.row(sh) - J.row(wr)).norm());
 }
