@@ -147,6 +147,61 @@ TEST_CASE("Procedural landmarks lie near the tables' landmark positions", "[body
   }
 }
 
+TEST_CASE("Procedural body with covered landmarks: each landmark is under its skin, the mesh stays valid",
+          "[body][procedural]") {
+  // Property (procedural_options::cover_landmarks): at the female and male mean bodies (g = 0),
+  // every landmark but head_top (the highest vertex, by the definition of stature) and the
+  // fingertips (no keypoint; the tip of the arm's cap, left as it is) is at least the
+  // skin depth (0.003 H) under its nearest vertex along that vertex's outward normal, up to the
+  // normal's turn over the moved patch; the moved body stays a closed manifold without
+  // self-intersection over the shape range, its stature exact; the nose tip and the heels, which
+  // the default body leaves outside its skin, are moved, and nothing moves more than 1.5 cm.
+  procedural_options o;
+  o.cover_landmarks = true;
+  const auto covered = make_procedural_body<double>(o);
+  const auto& plain = procedural();
+  const auto rep = mesh::check_closed_manifold(covered.faces.rowwise(), covered.vertices());
+  CAPTURE(rep.describe());
+  CHECK(rep.ok());
+  for (const double sex : {-1.0, 1.0}) {
+    CAPTURE(sex);
+    const procedural_shape s{procedural_reference_stature, 0.0, sex};
+    const auto v = vertices_of(covered, shaped(covered, s));
+    const auto v0 = vertices_of(plain, shaped(plain, s));
+    CHECK((v - v0).rowwise().norm().maxCoeff() < 0.015);
+    // Area-weighted vertex normals of the covered body.
+    RowsX3<double> n = RowsX3<double>::Zero(v.rows(), 3);
+    for (index_t f = 0; f < covered.faces.rows(); ++f) {
+      const Eigen::Vector3d a = v.row(covered.faces(f, 0)), b = v.row(covered.faces(f, 1)), c = v.row(covered.faces(f, 2));
+      for (int i = 0; i < 3; ++i) n.row(covered.faces(f, i)) += (b - a).cross(c - a).transpose();
+    }
+    n.rowwise().normalize();
+    for (int l = 0; l < P::landmark_count; ++l) {
+      const auto& def = P::landmarks[static_cast<std::size_t>(l)];
+      if (def.name == "head_top" || def.name.starts_with("fingertip")) continue;
+      CAPTURE(def.name);
+      const Eigen::Vector3d target = s.stature * mbk::body::detail::procedural::rest_landmark(l, sex);
+      index_t best = 0;
+      for (index_t u = 0; u < v.rows(); ++u)
+        if ((v.row(u).transpose() - target).squaredNorm() < (v.row(best).transpose() - target).squaredNorm()) best = u;
+      const double depth = (v.row(best).transpose() - target).dot(n.row(best).transpose());
+      CHECK(depth > 0.8 * 0.003 * s.stature);
+    }
+    for (const char* name : {"nose", "heel_l", "heel_r"})
+      CHECK((v.row(covered.landmark_vertex(name)) - v0.row(plain.landmark_vertex(name))).norm() > 0.005);
+  }
+  const auto seed = GENERATE(take(3, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  const procedural_shape s{mbk::test::uniform(rng, 1.45, 2.05), mbk::test::uniform(rng, -0.25, 0.35),
+                           mbk::test::uniform(rng, -1.0, 1.0)};
+  CAPTURE(s.stature, s.girth, s.sex);
+  const auto v = vertices_of(covered, shaped(covered, s));
+  CHECK(v.col(2).minCoeff() == Approx(0.0).margin(1e-12));
+  CHECK(v.col(2).maxCoeff() == Approx(s.stature).epsilon(1e-12));
+  CHECK(mesh::count_self_intersections(v.rowwise(), covered.faces.rowwise()) == 0);
+}
+
 TEST_CASE("Procedural skinning carries each limb rigidly with its proximal joint", "[body][procedural]") {
   // Property: rotating only the left hip (or shoulder, or neck) moves every vertex whose weights
   // all lie on that joint's subtree rigidly: the left heel and toes keep their distance to the

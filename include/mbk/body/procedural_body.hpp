@@ -29,6 +29,7 @@
 #include <Eigen/SparseCore>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -81,6 +82,12 @@ struct procedural_shape_estimate {
 
 struct procedural_options {
   int subdivision_levels = 2;  ///< 0: the cage itself; 2: about 8,600 vertices
+  /// Move the skin over the surface landmarks that the smooth surface does not reach (the nose
+  /// tip, the back of the heels: detail::procedural::cover_landmarks), so that every landmark
+  /// lies a few millimetres under the skin. Off by default: the default body keeps its measured
+  /// shape; a synthetic subject (synth/subject_body.hpp), whose keypoints are the landmarks, turns
+  /// it on so that its silhouettes contain its keypoints.
+  bool cover_landmarks = false;
 };
 
 namespace detail::procedural {
@@ -494,6 +501,86 @@ struct body_frame {
   return c;
 }
 
+/// The tables' position (H = 1, rest pose: the fingertips abducted with the arm) of landmark l.
+[[nodiscard]] inline Eigen::Vector3d rest_landmark(int l, double sex) {
+  namespace P = proportions;
+  using L = P::landmark;
+  const auto p = P::landmark_position(l, sex);
+  Eigen::Vector3d x(p[0], p[1], p[2]);
+  if (l == P::index(L::fingertip_l) || l == P::index(L::fingertip_r)) {
+    const bool left = l == P::index(L::fingertip_l);
+    const auto sh = P::joint_position(P::index(left ? P::joint::shoulder_l : P::joint::shoulder_r), sex);
+    x = abduct(x, Eigen::Vector3d(sh[0], sh[1], sh[2]), left ? 1.0 : -1.0);
+  }
+  return x;
+}
+
+/// The vertex of the neutral body (u0: columns 0-2 of `basis`) nearest to p.
+[[nodiscard]] inline index_t nearest_vertex(const MatXRowMajor<double>& basis, const Eigen::Vector3d& p) {
+  index_t best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (index_t v = 0; v < basis.rows(); ++v) {
+    const double d = (basis.block<1, 3>(v, 0).transpose() - p).squaredNorm();
+    if (d < best_d) best_d = d, best = v;
+  }
+  return best;
+}
+
+/// Depth (H = 1) of soft tissue over a surface landmark: the landmark is a point of the body this
+/// far under its skin (about 5 mm at 1.70 m), so that a keypoint lies inside the body's silhouette
+/// in every view and not on its outline.
+inline constexpr double landmark_skin_depth = 0.003;
+/// Radius (H = 1, about 2.5 cm) of the skin patch that a landmark's correction moves.
+inline constexpr double landmark_patch_radius = 0.015;
+
+/// Moves the skin over the surface landmarks the subdivided surface does not reach (the option
+/// procedural_options::cover_landmarks). A subdivision
+/// surface lies inside its cage, and the cage has no nose and a blunt heel, so that the pronasale
+/// and the heel's posterior point (the keypoints Nose and *Heel, which the kinematic model's markers
+/// and hence a synthetic capture's keypoints sit on) were 7-10 mm outside the skin: a camera saw
+/// them off the body's silhouette. Each landmark (but head_top, a vertex by the definition of
+/// stature, and the fingertips, no keypoint, the tip of the arm's cap) less than landmark_skin_depth under the skin of its nearest vertex v (depth measured
+/// along v's normal) gets v moved to the landmark plus that depth along the normal, the skin
+/// around it following with the smooth weight (1 - (r / R)^2)^2 of the rest distance r to v. The
+/// correction is solved at the female and male corners (g = 0) and applied to u0 and us, so it does
+/// not depend on girth; the bilinear family stays bilinear.
+inline void cover_landmarks(MatXRowMajor<double>& basis, const mesh::quad_list& quads) {
+  namespace P = proportions;
+  const index_t V = basis.rows();
+  RowsX3<double> normal = RowsX3<double>::Zero(V, 3);
+  for (index_t q = 0; q < quads.rows(); ++q) {
+    const auto at = [&](int i) -> Eigen::Vector3d { return basis.block<1, 3>(quads(q, i), 0).transpose(); };
+    const Eigen::Vector3d n = (at(2) - at(0)).cross(at(3) - at(1));  // area-weighted, outward
+    for (int i = 0; i < 4; ++i) normal.row(quads(q, i)) += n.transpose();
+  }
+  normal.rowwise().normalize();
+  for (int l = 0; l < P::landmark_count; ++l) {
+    using L = P::landmark;
+    if (l == P::index(L::head_top) || l == P::index(L::fingertip_l) || l == P::index(L::fingertip_r)) continue;
+    const index_t v = nearest_vertex(basis, rest_landmark(l, 0.0));
+    const Eigen::Vector3d n = normal.row(v).transpose();
+    std::array<Eigen::Vector3d, 2> d{};  // female, male
+    bool shallow = false;
+    for (int c = 0; c < 2; ++c) {
+      const double sex = c == 0 ? -1.0 : 1.0;
+      const Eigen::Vector3d at = (basis.block<1, 3>(v, 0) + sex * basis.block<1, 3>(v, 6)).transpose();
+      const Eigen::Vector3d target = rest_landmark(l, sex);
+      shallow = shallow || (at - target).dot(n) < landmark_skin_depth;
+      d[static_cast<std::size_t>(c)] = target + landmark_skin_depth * n - at;
+    }
+    if (!shallow) continue;
+    const Eigen::Vector3d centre = basis.block<1, 3>(v, 0).transpose();
+    for (index_t u = 0; u < V; ++u) {
+      const double r2 = (basis.block<1, 3>(u, 0).transpose() - centre).squaredNorm() /
+                        (landmark_patch_radius * landmark_patch_radius);
+      if (r2 >= 1) continue;
+      const double w = (1 - r2) * (1 - r2);
+      basis.block<1, 3>(u, 0) += (w * 0.5 * (d[0] + d[1])).transpose();
+      basis.block<1, 3>(u, 6) += (w * 0.5 * (d[1] - d[0])).transpose();
+    }
+  }
+}
+
 }  // namespace detail::procedural
 
 /// Builds the procedural body (see the top of this header). Real = float or double.
@@ -546,6 +633,7 @@ template <RealScalar Real = double>
   const double alpha = 1.0 / (zmax - zmin);
   for (int b = 0; b < 4; ++b) basis.col(3 * b + 2) *= alpha;
   basis.col(2).array() -= zmin * alpha;
+  if (options.cover_landmarks) D::cover_landmarks(basis, quads);
 
   body_model<Real> m;
   m.name = "procedural";
@@ -589,24 +677,8 @@ template <RealScalar Real = double>
   m.faces = mesh::triangulate(quads);
   m.shape_names = {"stature_offset", "stature_x_girth", "stature_x_sex", "stature_x_girth_x_sex"};
   // Landmarks: the vertices nearest to the tables' landmarks on the neutral body.
-  for (int l = 0; l < P::landmark_count; ++l) {
-    const auto& def = P::landmarks[static_cast<std::size_t>(l)];
-    auto p = P::landmark_position(l, 0.0);
-    Eigen::Vector3d target(p[0], p[1], p[2]);
-    using L = P::landmark;
-    if (l == P::index(L::fingertip_l) || l == P::index(L::fingertip_r)) {
-      const bool left = l == P::index(L::fingertip_l);
-      const auto s = P::joint_position(P::index(left ? P::joint::shoulder_l : P::joint::shoulder_r), 0.0);
-      target = D::abduct(target, Eigen::Vector3d(s[0], s[1], s[2]), left ? 1.0 : -1.0);
-    }
-    index_t best = 0;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (index_t v = 0; v < V; ++v) {
-      const double d = (basis.block<1, 3>(v, 0).transpose() - target).squaredNorm();
-      if (d < best_d) best_d = d, best = v;
-    }
-    m.landmarks.push_back({std::string(def.name), best});
-  }
+  for (int l = 0; l < P::landmark_count; ++l)
+    m.landmarks.push_back({std::string(P::landmarks[static_cast<std::size_t>(l)].name), D::nearest_vertex(basis, D::rest_landmark(l, 0.0))});
   m.validate();
   return m;
 }

@@ -4,7 +4,10 @@
 // ground truth's anthropometry, io/synthetic_trial.hpp), posed frame by frame by the subject's
 // kinematic motion (body/kinematic_pose.hpp). It is what the silhouette masks show, so that they
 // carry the subject's girth (the capsule body of synth/subject.hpp, whose radii are fixed
-// fractions of stature, still decides keypoint visibility).
+// fractions of stature, still decides keypoint visibility). Its skin covers the surface landmarks
+// (procedural_options::cover_landmarks): the keypoints Nose and *Heel are the kinematic model's
+// markers on the tables' landmarks, which the default body's smooth surface leaves 7-10 mm
+// outside its skin, so that a side camera saw them visible but off the mask.
 
 #include <cmath>
 #include <optional>
@@ -31,12 +34,13 @@ namespace mbk::synth {
 /// The subject's posed body mesh, frame by frame.
 class subject_body {
  public:
-  explicit subject_body(const subject_options& s) : shape_(subject_shape(s, pm_)), beta_(body::procedural_beta(shape_)),
-                                                    params_(pm_.model), ws_(pm_.model) {
+  explicit subject_body(const subject_options& s)
+      : model_(body::make_procedural_body<double>(covered())), shape_(subject_shape(s, pm_)),
+        beta_(body::procedural_beta(shape_)), params_(model_), ws_(model_) {
     params_.beta = beta_;
   }
 
-  [[nodiscard]] const body::body_model<double>& model() const noexcept { return pm_.model; }
+  [[nodiscard]] const body::body_model<double>& model() const noexcept { return model_; }
   [[nodiscard]] const body::procedural_shape& shape() const noexcept { return shape_; }
 
   /// Vertices (V x 3, calibration world, z up) of frame f of the motion.
@@ -45,15 +49,22 @@ class subject_body {
     kinematics::forward_kinematics(sm.model, *kws_, VecX<double>(sm.q.row(f).transpose()));
     Mat3<double> W;  // OpenSim (y up) -> world (z up): core/frames.hpp's zup_from_yup
     W << 0, 0, 1, 1, 0, 0, 0, 1, 0;
-    const auto p = body::pose_from_kinematics(pm_.model, beta_, sm.model, *kws_, W);
+    const auto p = body::pose_from_kinematics(model_, beta_, sm.model, *kws_, W);
     params_.theta = p.theta;
     params_.translation = p.translation;
-    vertices.resize(pm_.model.vertices(), 3);
-    body::forward(pm_.model, params_, ws_, vertices);
+    vertices.resize(model_.vertices(), 3);
+    body::forward(model_, params_, ws_, vertices);
   }
 
  private:
-  anthropometry::procedural_measurer pm_;
+  [[nodiscard]] static body::procedural_options covered() {
+    body::procedural_options o;
+    o.cover_landmarks = true;
+    return o;
+  }
+
+  anthropometry::procedural_measurer pm_;  ///< the default body: the girth of the subject's mass
+  body::body_model<double> model_;         ///< the subject's surface (landmarks covered)
   body::procedural_shape shape_;
   VecX<double> beta_;
   body::body_parameters<double> params_;
