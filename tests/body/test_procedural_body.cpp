@@ -35,6 +35,11 @@ body_parameters<double> shaped(const body_model<double>& m, const procedural_sha
   p.beta = procedural_beta(s);
   return p;
 }
+/// A shape drawn uniformly from the procedural body's stated range: stature 1.45-2.05 m, girth
+/// -0.25 to +0.35 (waist girth -25 % to +35 %), any sex.
+procedural_shape random_shape_in_range(std::mt19937& rng) {
+  return {mbk::test::uniform(rng, 1.45, 2.05), mbk::test::uniform(rng, -0.25, 0.35), mbk::test::uniform(rng, -1.0, 1.0)};
+}
 }  // namespace
 
 TEST_CASE("Procedural body is a closed oriented genus-0 2-manifold at every subdivision level", "[body][procedural]") {
@@ -58,8 +63,7 @@ TEST_CASE("Procedural body over its shape range: exact stature, positive faces, 
   const auto seed = GENERATE(take(12, random(1u, 1000000u)));
   CAPTURE(seed);
   std::mt19937 rng(seed);
-  const procedural_shape s{mbk::test::uniform(rng, 1.45, 2.05), mbk::test::uniform(rng, -0.25, 0.35),
-                           mbk::test::uniform(rng, -1.0, 1.0)};
+  const procedural_shape s = random_shape_in_range(rng);
   CAPTURE(s.stature, s.girth, s.sex);
   const auto& m = procedural();
   const auto v = vertices_of(m, shaped(m, s));
@@ -193,8 +197,7 @@ TEST_CASE("Procedural body with covered landmarks: each landmark is under its sk
   const auto seed = GENERATE(take(3, random(1u, 1000000u)));
   CAPTURE(seed);
   std::mt19937 rng(seed);
-  const procedural_shape s{mbk::test::uniform(rng, 1.45, 2.05), mbk::test::uniform(rng, -0.25, 0.35),
-                           mbk::test::uniform(rng, -1.0, 1.0)};
+  const procedural_shape s = random_shape_in_range(rng);
   CAPTURE(s.stature, s.girth, s.sex);
   const auto v = vertices_of(covered, shaped(covered, s));
   CHECK(v.col(2).minCoeff() == Approx(0.0).margin(1e-12));

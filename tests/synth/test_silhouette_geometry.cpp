@@ -50,6 +50,17 @@ mbk::Camera looking_at_origin(const std::string& name, const mbk::Vec3<double>& 
   return mbk::Camera(name, mbk::Vec2<double>(size, size), K, {}, mbk::matrix_to_rodrigues<double>(R), -(R * centre));
 }
 
+// The method's four cameras at half the image size (960 x 540): the body spans fewer pixels, so
+// the tests render and carve quickly.
+auto half_size_method_rig() {
+  mbk::synth::camera_rig_options ro;
+  ro.width = 960;
+  ro.height_px = 540;
+  ro.facing_focal_px = 350;
+  ro.lateral_focal_px = 250;
+  return mbk::synth::method_camera_rig(ro);
+}
+
 template <class V, class F>
 gray_image render(const mbk::Camera& cam, const V& vertices, const F& faces) {
   mbk::render::depth_buffer buf(index_t(cam.image_size().x()), index_t(cam.image_size().y()));
@@ -150,12 +161,7 @@ TEST_CASE("visual hull of a sphere from three distant orthogonal views: the Stei
 
 TEST_CASE("the visual hull never grows when a camera is added, and contains the body it was carved from",
           "[render][visual_hull]") {
-  mbk::synth::camera_rig_options ro;
-  ro.width = 960;
-  ro.height_px = 540;
-  ro.facing_focal_px = 350;
-  ro.lateral_focal_px = 250;
-  const auto rig = mbk::synth::method_camera_rig(ro);
+  const auto rig = half_size_method_rig();
   const auto m = mbk::body::make_procedural_body<double>({1});
   mbk::body::body_parameters<double> p(m);
   p.beta = mbk::body::procedural_beta({1.72, 0.2, 0.3});
@@ -238,12 +244,7 @@ TEST_CASE("render_mask (front faces, no depth test) equals the z-buffer silhouet
   CAPTURE(seed);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  mbk::synth::camera_rig_options ro;
-  ro.width = 960;
-  ro.height_px = 540;
-  ro.facing_focal_px = 350;
-  ro.lateral_focal_px = 250;
-  const auto rig = mbk::synth::method_camera_rig(ro);
+  const auto rig = half_size_method_rig();
   const auto m = mbk::body::make_procedural_body<double>({1});
   mbk::body::body_parameters<double> p(m);
   p.beta = mbk::body::procedural_beta({1.75 + 0.2 * u(rng), 0.2 * u(rng), u(rng)});
