@@ -319,20 +319,18 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
                                                       poses.first_frame, height,
                                                       cfg.sex, so, why);
     }
-    json j;
+    anthro = fitted ? fitted->measurements : pm.measure_shape({height, 0.0, cfg.sex});
+    const std::string weight_model = std::string(mbk::anthropometry::to_string(anthro.weight.model)) + " weight model";
+    json j = mbk::io::to_json(anthro);
     std::string source;
     if (fitted) {
-      anthro = fitted->measurements;
       source = "silhouette fit (procedural body, girth " + mbk::pipeline::fixed(fitted->shape.girth, 3) + " from the masks of " +
-               std::to_string(fitted->frames.size()) + " frames, body_fat weight model)";
-      j = mbk::io::to_json(anthro);
+               std::to_string(fitted->frames.size()) + " frames, " + weight_model + ")";
       j["silhouette_fit"] = mbk::pipeline::silhouette_json(*fitted);
     } else {
-      anthro = pm.measure_shape({height, 0.0, cfg.sex});
-      source = "population prior (procedural body, mean girth, body_fat weight model)";
+      source = "population prior (procedural body, mean girth, " + weight_model + ")";
       notes.push_back("anthropometry: no silhouette fit (" + why + "), so the body is the procedural body of the estimated "
                       "stature with the population-mean girth; its weight is a population prior, not a measurement");
-      j = mbk::io::to_json(anthro);
       j["silhouette_fit"] = {{"skipped", why}};
     }
     if (!(mass > 0)) mass = anthro.weight.weight_kg;

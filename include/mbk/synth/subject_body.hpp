@@ -22,8 +22,8 @@
 
 namespace mbk::synth {
 
-/// The procedural shape of a subject: its stature and sex, and the girth that gives its mass at
-/// the weight estimate's density (an mbk::invalid_argument when no girth of the family does).
+/// The procedural shape of a subject: its stature and sex, and the girth that gives its mass under
+/// the default weight model (an mbk::invalid_argument when no girth of the family does).
 [[nodiscard]] inline body::procedural_shape subject_shape(const subject_options& s,
                                                           const anthropometry::procedural_measurer& pm) {
   const double girth = pm.girth_for_mass(s.stature, s.sex, s.mass);
