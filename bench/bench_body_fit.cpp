@@ -71,10 +71,11 @@ const fit_case& data() {
   return c;
 }
 
-void fit_3d(benchmark::State& state, bool shape) {
+void fit_3d(benchmark::State& state, bool shape, int bias_draws) {
   const auto& d = data();
   fit_options o;
   o.fit_shape = shape;
+  o.shape_bias_draws = bias_draws;
   if (!shape) o.initial_beta = d.beta;
   for (auto _ : state) {
     auto r = fit(d.model, d.bindings, d.points, nullptr, o);
@@ -97,8 +98,9 @@ void fit_2d(benchmark::State& state, bool shape) {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(fit_3d, procedural_8_frames_with_shape, true)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(fit_3d, procedural_8_frames_known_shape, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(fit_3d, procedural_8_frames_with_shape, true, 0)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(fit_3d, procedural_8_frames_with_shape_bias_correction_4_draws, true, 4)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(fit_3d, procedural_8_frames_known_shape, false, 0)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(fit_2d, procedural_4_cameras_8_frames_with_shape, true)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(fit_2d, procedural_4_cameras_8_frames_known_shape, false)->Unit(benchmark::kMillisecond);
 

@@ -117,9 +117,10 @@ TEST_CASE("Fitting the procedural body recovers stature, sex and poses from nois
 
 TEST_CASE("Fitting with 1 cm noise, gaps and outliers: stature within 1.5 cm, inlier RMS near the noise", "[body][fit]") {
   // Property (stated tolerance): with N(0, 1 cm) noise per coordinate, 10 % missing keypoints
-  // and a 30 cm outlier in every frame, the robust (Geman-McClure) fit finds the stature within
-  // 1.5 cm over 12 frames and fits the inliers to an RMS distance below 3 cm (the noise alone is
-  // 1.7 cm RMS in 3D; measured 1.2 cm and 2.7 cm at worst).
+  // and a 30 cm outlier in every frame, the robust (Geman-McClure) fit with the shape-bias
+  // correction (4 bootstrap draws) finds the stature within 1.5 cm over 12 frames and fits the
+  // inliers to an RMS distance below 3 cm (the noise alone is 1.7 cm RMS in 3D). Without the
+  // correction the stature comes out 0.5-2 cm long (the test below).
   const auto seed = GENERATE(take(2, random(1u, 1000000u)));
   CAPTURE(seed);
   std::mt19937 rng(seed);
@@ -149,9 +150,11 @@ TEST_CASE("Fitting with 1 cm noise, gaps and outliers: stature within 1.5 cm, in
   fit_options o;
   o.loss = robust_loss::geman_mcclure;
   o.loss_scale = 0.05;
+  o.shape_bias_draws = 4;
   const auto res = fit(m, bindings, y, nullptr, o);
   CAPTURE(describe(res));
   REQUIRE((res.status == fit_status::ok || res.status == fit_status::not_converged));
+  CHECK(res.shape_bias_draws == 4);
   CHECK(std::abs(procedural_shape_of(res.beta).shape.stature - truth.stature) < 0.015);
   double sum = 0;
   int count = 0;
@@ -197,4 +200,120 @@ TEST_CASE("Fitting honours joint limits and reports frames it could not fit", "[
   const keypoint_map_entry bad[] = {{"Nose", "no_such_point", 1.0}};
   CHECK_THROWS_AS(bind_keypoints(m, std::span<const std::string>(unknown), std::span<const keypoint_map_entry>(bad)),
                   mbk::invalid_argument);
+}
+
+
+namespace {
+struct noisy_trial {
+  procedural_shape truth;
+  MatXRowMajor<double> y;
+};
+/// Keypoints of a random procedural body in `frames` random observable poses, with N(0, sigma)
+/// noise on every coordinate and nothing missing.
+noisy_trial noisy_keypoints(const body_model<double>& m, const std::vector<keypoint_binding>& bindings,
+                            unsigned seed, index_t frames, double sigma) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::normal_distribution<double> noise(0.0, sigma);
+  noisy_trial t{{1.70 + 0.15 * u(rng), 0.0, 0.8 * u(rng)}, {}};
+  MatXRowMajor<double> thetas(frames, 3 * m.joints());
+  RowsX3<double> tr(frames, 3);
+  for (index_t f = 0; f < frames; ++f) {
+    thetas.row(f) = observable_pose(m, rng, 0.3).transpose();
+    tr.row(f) << 0.1 * static_cast<double>(f), 0.2 * u(rng), 0.0;
+  }
+  t.y = keypoints_of(m, bindings, 25, procedural_beta(t.truth), thetas, tr);
+  for (index_t i = 0; i < t.y.size(); ++i) t.y.data()[i] += noise(rng);
+  return t;
+}
+}  // namespace
+
+TEST_CASE("The bootstrap shape-bias correction removes the stature's noise bias and measures the noise",
+          "[body][fit]") {
+  // Property: noisy keypoints lengthen the fitted body (the per-frame poses absorb the noise
+  // across each segment but not along it, so segments look longer: a bias second order in the
+  // noise, measured +1.7 .. +3.9 cm at 2 cm noise over 6 bodies). The parametric bootstrap
+  // (fit_options::shape_bias_draws) must bring the mean stature error over 6 bodies under half
+  // the plain fit's mean (measured, 4 runs of 6-8 bodies: 0.12, 0.23, 0.33, 0.37 of it; single
+  // bodies keep the fit's random error, -1.4 .. +2.7 cm with 8 frames). Its noise estimate, on
+  // which the correction's size depends (second order), must be the true per-coordinate noise
+  // within 35 % per body and 20 % on average (measured 0.72-1.10 per body; it runs low when the
+  // draws' LM stops at its iteration limit before absorbing all of their noise, and the
+  // correction is then short too).
+  const auto& m = procedural();
+  const auto names = body_25b_names();
+  const auto bindings = bind_keypoints(m, std::span<const std::string>(names), std::span(body_25b_on_procedural));
+  const double sigma = 0.02;
+  double plain_sum = 0, corrected_sum = 0, sigma_sum = 0;
+  const int bodies = 6;
+  const auto seed = GENERATE(take(1, random(1u, 1000000u)));
+  for (int b = 0; b < bodies; ++b) {
+    const unsigned body_seed = seed + static_cast<unsigned>(b);
+    CAPTURE(body_seed);
+    const auto trial = noisy_keypoints(m, bindings, body_seed, 8, sigma);
+    fit_options o;
+    o.loss = robust_loss::geman_mcclure;
+    const auto plain = fit(m, bindings, trial.y, nullptr, o);
+    o.shape_bias_draws = 4;
+    const auto corrected = fit(m, bindings, trial.y, nullptr, o);
+    CHECK(plain.shape_bias.size() == 0);
+    CHECK(std::isnan(plain.noise_sigma));
+    REQUIRE(corrected.shape_bias.size() == 4);
+    const double e_plain = procedural_shape_of(plain.beta).shape.stature - trial.truth.stature;
+    const double e_corrected = procedural_shape_of(corrected.beta).shape.stature - trial.truth.stature;
+    CAPTURE(e_plain, e_corrected, corrected.noise_sigma);
+    CHECK(std::abs(corrected.noise_sigma / sigma - 1) < 0.35);
+    sigma_sum += corrected.noise_sigma;
+    // beta moved by exactly the reported bias (stage 2 does not touch beta).
+    CHECK((plain.beta - corrected.shape_bias - corrected.beta).norm() < 1e-12);
+    plain_sum += e_plain;
+    corrected_sum += e_corrected;
+  }
+  CAPTURE(plain_sum / bodies, corrected_sum / bodies);
+  CHECK(plain_sum / bodies > 0.01);
+  CHECK(std::abs(corrected_sum) < std::abs(plain_sum) / 2);
+  CHECK(std::abs(sigma_sum / bodies / sigma - 1) < 0.2);
+}
+
+TEST_CASE("Simulated observations of the bootstrap: the model points plus noise, antithetic, same mask", "[body][fit]") {
+  // Properties of point_term::simulated: with sigma 0 every observed keypoint sits on its model
+  // point; draws with +sigma and -sigma from the same generator state are mirror images about
+  // it; unobserved keypoints stay unobserved and frames outside the list keep their data.
+  const auto& m = procedural();
+  const auto names = body_25b_names();
+  const auto bindings = bind_keypoints(m, std::span<const std::string>(names), std::span(body_25b_on_procedural));
+  auto trial = noisy_keypoints(m, bindings, 11, 3, 0.01);
+  trial.y.row(1).segment<3>(3 * 4).setConstant(std::numeric_limits<double>::quiet_NaN());
+  const body::detail::point_term term(trial.y, nullptr, robust_loss::none, 1.0);
+  std::vector<RowsX3<double>> points;
+  for (int f = 0; f < 2; ++f) points.push_back(RowsX3<double>::Random(static_cast<index_t>(bindings.size()), 3));
+  const std::vector<index_t> frames{0, 1};
+  std::mt19937_64 g(3);
+  const auto exact = term.simulated(bindings, frames, points, 0.0, g);
+  const std::mt19937_64 state = g;
+  auto g1 = state, g2 = state;
+  const auto plus = term.simulated(bindings, frames, points, 0.01, g1);
+  const auto minus = term.simulated(bindings, frames, points, -0.01, g2);
+  double worst_exact = 0, worst_mirror = 0, spread = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    for (std::size_t j = 0; j < bindings.size(); ++j) {
+      const Vec3<double> p = points[i].row(static_cast<index_t>(j)).transpose();
+      if (!term.observed(frames[i], bindings[j])) {
+        CHECK(!exact.observed(frames[i], bindings[j]));
+        continue;
+      }
+      worst_exact = std::max(worst_exact, exact.distance(frames[i], bindings[j], p));
+      const Vec3<double> a = plus.anchor_points(frames[i]).block<1, 3>(0, 3 * bindings[j].keypoint).transpose();
+      const Vec3<double> b = minus.anchor_points(frames[i]).block<1, 3>(0, 3 * bindings[j].keypoint).transpose();
+      worst_mirror = std::max(worst_mirror, (a + b - 2 * p).norm());
+      spread += (a - p).squaredNorm();
+      n += 3;
+    }
+  CHECK(worst_exact == 0.0);
+  CHECK(worst_mirror < 1e-15);
+  CHECK(std::abs(std::sqrt(spread / n) / 0.01 - 1) < 0.2);  // ~140 normals: within 20 %
+  for (const auto& b : bindings)
+    if (b.keypoint == 4) CHECK(!plus.observed(1, b));
+  CHECK(plus.anchor_points(2).isApprox(trial.y.row(2)));
 }

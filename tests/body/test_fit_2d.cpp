@@ -282,3 +282,55 @@ TEST_CASE("2D fitting reports no data and rejects unknown cameras", "[body][fit2
   Keypoints2D other({"cam01", "elsewhere"}, body_25b_names(), 1);
   CHECK_THROWS_AS(fit(m, bindings, cams, other), mbk::invalid_argument);
 }
+
+TEST_CASE("Simulated detections of the bootstrap: projections of the model points plus pixel noise, antithetic",
+          "[body][fit2d]") {
+  // Properties of pixel_term::simulated: with sigma 0 every usable detection is the projection
+  // of its model point (reprojection distance 0); draws with +sigma and -sigma from one
+  // generator state are mirror images about it, with the requested spread; detections under
+  // the confidence threshold stay unusable.
+  std::mt19937 rng(21);
+  const auto& m = procedural();
+  const auto bindings = body_25b_bindings();
+  const CameraSet cams = synth::method_camera_rig();
+  const scene s = random_scene(bindings, 2, rng);
+  Keypoints2D kp = detect(cams, body_25b_names(), s.y, 0.8, 2.0, rng);
+  kp.at(1, 0, 3).z() = 0.1;  // under the 0.3 threshold
+  std::vector<const Camera*> views;
+  for (std::size_t c = 0; c < cams.size(); ++c) views.push_back(&cams[c]);
+  const body::detail::pixel_term term(kp, views, 0.3, robust_loss::none, 1.0);
+  // Model points: the scene's own keypoints displaced by a few centimetres.
+  std::vector<RowsX3<double>> points;
+  for (index_t f = 0; f < 2; ++f) {
+    RowsX3<double> p(static_cast<index_t>(bindings.size()), 3);
+    for (std::size_t j = 0; j < bindings.size(); ++j)
+      p.row(static_cast<index_t>(j)) = s.y.row(f).segment<3>(3 * bindings[j].keypoint) + RowsX3<double>::Constant(1, 3, 0.03);
+    points.push_back(p);
+  }
+  const std::vector<index_t> frames{0, 1};
+  std::mt19937_64 g(9);
+  const auto exact = term.simulated(bindings, frames, points, 0.0, g);
+  const std::mt19937_64 state = g;
+  auto g1 = state, g2 = state;
+  const auto plus = term.simulated(bindings, frames, points, 1.5, g1);
+  const auto minus = term.simulated(bindings, frames, points, -1.5, g2);
+  double worst_exact = 0, spread = 0, mirror_gap = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    for (std::size_t j = 0; j < bindings.size(); ++j) {
+      const Vec3<double> p = points[i].row(static_cast<index_t>(j)).transpose();
+      if (!term.observed(frames[i], bindings[j])) continue;
+      worst_exact = std::max(worst_exact, exact.distance(frames[i], bindings[j], p));
+      // distance() is the RMS over the views: the mirrored draws are equally far from p.
+      mirror_gap = std::max(mirror_gap, std::abs(plus.distance(frames[i], bindings[j], p) -
+                                                 minus.distance(frames[i], bindings[j], p)));
+      spread += std::pow(plus.distance(frames[i], bindings[j], p), 2);
+      n += 2;
+    }
+  CHECK(worst_exact < 1e-9);
+  CHECK(mirror_gap < 1e-9);
+  CHECK(std::abs(std::sqrt(spread / n) / 1.5 - 1) < 0.2);  // ~100 keypoints x 4 views
+  CHECK(!plus.usable(1, 0, 3));
+  CHECK(plus.usable(0, 0, 3));
+  (void)m;
+}

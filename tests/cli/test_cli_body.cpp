@@ -69,6 +69,16 @@ TEST_CASE("body fit on Pose2Sim's static trial finds the participant's 1.72 m", 
     CHECK(std::abs(std::stod(rows[i][4]) / 1.72 - 1) < 0.03);  // stature within 3 % (measured 1.676 m)
   }
   CHECK(fs::file_size(dir / "fit.ply") > 1000);
+  // The shape-bias correction (opt-in) reports what it subtracted, and the stature it writes is
+  // the plain fit's minus that (its beta[0] is the stature offset, body/procedural_body.hpp).
+  const auto c = run_cli({"body", "fit", mbk::test::shared_path(trial).string(), (dir / "corrected.csv").string(),
+                          "--bias-draws", "2"});
+  CAPTURE(c.err);
+  REQUIRE(c.status == 0);
+  CHECK_THAT(c.err, Catch::Contains("shape-bias correction") && Catch::Contains("(2 draws)"));
+  const auto corrected = read_csv(dir / "corrected.csv");
+  REQUIRE(corrected.size() == 13);
+  CHECK(std::stod(corrected[1][4]) != std::stod(rows[1][4]));
   fs::remove_all(dir);
 }
 
@@ -90,5 +100,8 @@ TEST_CASE("body fit rejects input without BODY_25B keypoints with one line and n
   CHECK(!fs::exists(dir / "out.csv"));
   CHECK(run_cli({"body", "fit", (dir / "in.trc").string(), (dir / "out.csv").string(), "--loss", "cauchy"}).status == 2);
   CHECK(run_cli({"body", "fit", (dir / "in.trc").string(), (dir / "out.csv").string(), "--mesh", "x.stl"}).status == 2);
+  CHECK(run_cli({"body", "fit", (dir / "in.trc").string(), (dir / "out.csv").string(), "--bias-draws", "65"}).status == 2);
+  CHECK(run_cli({"body", "fit", (dir / "in.trc").string(), (dir / "out.csv").string(), "--bias-draws", "-1"}).status == 2);
+  CHECK(!fs::exists(dir / "out.csv"));
   fs::remove_all(dir);
 }

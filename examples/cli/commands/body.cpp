@@ -104,7 +104,7 @@ int body_export(mbk::cli::arguments args) {
 int body_fit(mbk::cli::arguments args) {
   std::string in, out, mesh, loss = "huber";
   double scale = 0.05;
-  int mesh_frame = 0;
+  int mesh_frame = 0, bias_draws = 0;
   mbk::cli::arg_parser p("body fit TRC OUT.csv [options]",
                          "Fit the built-in procedural body to the BODY_25B keypoints of a TRC file (Pose2Sim names):\n"
                          "one shape for the whole trial, a pose per frame. OUT.csv has one row per frame: status, RMS\n"
@@ -114,12 +114,19 @@ int body_fit(mbk::cli::arguments args) {
   p.positional("OUT.csv", "fitted parameters per frame", &out);
   p.choice("loss", {"huber", "geman-mcclure", "none"}, "robust loss of the keypoint distances (default huber)", &loss);
   p.option("scale", "M", "robust loss scale in metres (default 0.05)", &scale);
+  p.option("bias-draws", "N",
+           "bootstrap draws of the shape-bias correction (default 0 = off; 4 is enough): random keypoint\n"
+           "noise makes the fitted body too tall (+0.9 cm at 1 cm noise) and N more shape fits remove it.\n"
+           "It takes every residual for noise: keypoints that sit elsewhere than the model's landmarks\n"
+           "(a detector's own conventions) make it over-correct, so use it on keypoints of known quality",
+           &bias_draws);
   p.option("mesh", "FILE", "also write the posed mesh of one frame (.obj or .ply)", &mesh);
   p.option("mesh-frame", "N", "frame index (0-based) of --mesh (default 0)", &mesh_frame);
   if (!p.parse(args)) return 0;
   if (!(scale > 0)) throw mbk::cli::usage_error("--scale: expected a positive number of metres");
   if (!mesh.empty()) check_mesh_name(mesh, "--mesh");
   if (mesh_frame < 0) throw mbk::cli::usage_error("--mesh-frame: expected a frame index >= 0");
+  if (bias_draws < 0 || bias_draws > 64) throw mbk::cli::usage_error("--bias-draws: expected a count in [0, 64]");
 
   const mbk::MarkerTrajectory trc = mbk::io::read_trc(in);
   const auto m = mbk::body::make_procedural_body<double>();
@@ -128,6 +135,7 @@ int body_fit(mbk::cli::arguments args) {
            : loss == "huber" ? mbk::body::robust_loss::huber
                              : mbk::body::robust_loss::geman_mcclure;
   o.loss_scale = scale;
+  o.shape_bias_draws = bias_draws;
   const auto tf = mbk::body::fit_trajectory(m, trc, std::span(mbk::body::body_25b_on_procedural), o);
   if (tf.bindings.size() < 6)
     throw mbk::parse_error(in, 4, "marker names",
@@ -176,7 +184,11 @@ int body_fit(mbk::cli::arguments args) {
     write_mesh(mesh, v / to_m, m.faces, "mbk body fit of " + in);
   }
   std::cerr << "fitted " << trc.frames() << " frames of " << in << ": stature " << shape.stature << " m, sex "
-            << shape.sex << (res.ok() ? "" : " (some frames failed)") << "; wrote " << out << "\n";
+            << shape.sex << (res.ok() ? "" : " (some frames failed)");
+  if (res.shape_bias.size())
+    std::cerr << "; shape-bias correction " << -res.shape_bias[0] * 100 << " cm of stature at "
+              << res.noise_sigma * 1000 << " mm keypoint noise (" << res.shape_bias_draws << " draws)";
+  std::cerr << "; wrote " << out << "\n";
   return 0;  // frames that could not be fitted are marked 'failed' in OUT.csv
 }
 

@@ -24,6 +24,21 @@
 // Keypoints fix the skeleton's lengths but not the body's girth: directions that move no
 // observed point are held at 0 by the shape prior.
 //
+// Shape-bias correction (optional, `shape_bias_draws`): with noisy keypoints the least-squares
+// shape is biased, not only noisy. Each frame's pose absorbs the noise across a segment but not
+// along it, so the fitted segments come out longer, by an amount second order in the noise that
+// more frames do not remove (the incidental-parameter problem of Neyman and Scott, 1948): the
+// procedural body's stature is +0.5 .. +1.1 cm long at 1 cm noise per coordinate and +1.7 ..
+// +3.9 cm at 2 cm. The correction is a parametric bootstrap (Efron and Tibshirani, An
+// Introduction to the Bootstrap, 1993, ch. 10): simulate the stage-1 observations from the
+// stage-1 estimate with the data's noise, refit, and subtract the mean shift of beta from beta
+// (detail::estimate_shape_bias). It needs no noise level from the caller (the data's residuals
+// give it) and works with any data term that can simulate itself (point_term, pixel_term). It is
+// off by default because it takes every residual for random noise: where the residuals are
+// model mismatch (a detector's keypoints that sit elsewhere than the body's landmarks) it
+// over-corrects; on Pose2Sim's static trial (a 1.72 m participant) it moves the stature from
+// 1.676 m to 1.601 m.
+//
 // The data term is a parameter (detail::fit_with_term): point_term here (3D keypoints) and
 // pixel_term in body/fit_2d.hpp (2D keypoints through calibrated cameras) share the problem,
 // the priors, the LM loop and the two stages.
@@ -31,7 +46,11 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <memory>
+#include <optional>
+#include <random>
 #include <vector>
 
 #include "mbk/body/body_model.hpp"
@@ -73,6 +92,11 @@ struct fit_options {
   int shape_frames = 8;           ///< frames of stage 1
   VecX<double> initial_beta;      ///< empty: zeros
   VecX<double> theta_lower, theta_upper;  ///< joint limits per theta component (3K), or empty
+  /// Bootstrap draws of the shape-bias correction (0 = off; see the file comment), rounded up
+  /// to antithetic pairs: each costs one more stage-1 fit. The draws' noise comes from a
+  /// generator seeded with shape_bias_seed, so a fit stays deterministic.
+  int shape_bias_draws = 0;
+  std::uint64_t shape_bias_seed = 1;
   /// Keypoint fits stop on the relative cost decrease: with unobserved directions (held only by
   /// the priors) the gradient and step tests are met late.
   optim::lm_options lm{.max_iterations = 200, .gradient_tolerance = 1e-12, .step_tolerance = 1e-10,
@@ -95,6 +119,12 @@ struct fit_result {
   std::vector<optim::lm_status> frame_status;
   std::vector<bool> frame_fitted;
   optim::lm_summary shape_summary;   ///< stage 1
+  /// The shape-bias correction: the bias estimated and subtracted from beta (empty when off or
+  /// when no draw could be fitted), the observation noise it was estimated at (per coordinate,
+  /// in the term's unit; NaN when off) and the draws fitted.
+  VecX<double> shape_bias;
+  double noise_sigma = std::numeric_limits<double>::quiet_NaN();
+  int shape_bias_draws = 0;
   [[nodiscard]] bool ok() const noexcept { return status == fit_status::ok; }
 };
 
@@ -122,6 +152,25 @@ class point_term {
   point_term(const Eigen::Ref<const MatXRowMajor<double>>& observations, const MatXRowMajor<double>* confidence,
              robust_loss loss, double loss_scale)
       : y_(observations), c_(confidence), loss_(loss), scale_(loss_scale) {}
+
+  /// The same term over simulated observations (the bootstrap of estimate_shape_bias): in each
+  /// of `frames`, every keypoint this term observes is placed at its model point (points[i]:
+  /// bindings x 3 for frames[i]) plus sigma z per coordinate, z standard normal from rng, with
+  /// the same confidence (a negative sigma with the same rng state gives the antithetic draw).
+  template <class Rng>
+  [[nodiscard]] point_term simulated(const std::vector<keypoint_binding>& bindings, const std::vector<index_t>& frames,
+                                     const std::vector<RowsX3<double>>& points, double sigma, Rng& rng) const {
+    auto y = std::make_shared<MatXRowMajor<double>>(y_);
+    std::normal_distribution<double> unit(0.0, 1.0);
+    const auto noise = [&](Rng& g) { return sigma * unit(g); };
+    for (std::size_t i = 0; i < frames.size(); ++i)
+      for (std::size_t j = 0; j < bindings.size(); ++j) {
+        if (!observed(frames[i], bindings[j])) continue;
+        for (index_t d = 0; d < 3; ++d)
+          (*y)(frames[i], 3 * bindings[j].keypoint + d) = points[i](static_cast<index_t>(j), d) + noise(rng);
+      }
+    return point_term(std::move(y), c_, loss_, scale_);
+  }
 
   using point_derivative = Mat3<double>;  ///< d(residual)/d(point), rows() x 3
   [[nodiscard]] index_t rows() const noexcept { return 3; }
@@ -158,6 +207,11 @@ class point_term {
   [[nodiscard]] MatXRowMajor<double> anchor_points(index_t f) const { return y_.row(f); }
 
  private:
+  point_term(std::shared_ptr<const MatXRowMajor<double>> owned, const MatXRowMajor<double>* confidence,
+             robust_loss loss, double loss_scale)
+      : owned_(std::move(owned)), y_(*owned_), c_(confidence), loss_(loss), scale_(loss_scale) {}
+
+  std::shared_ptr<const MatXRowMajor<double>> owned_;  ///< simulated observations (null: the caller's)
   Eigen::Ref<const MatXRowMajor<double>> y_;
   const MatXRowMajor<double>* c_;
   robust_loss loss_;
@@ -329,6 +383,109 @@ void validate_fit_options(const body_model<Real>& m, const std::vector<keypoint_
               "theta bounds size", options.theta_lower.size(), "expected 0 or 3 x joints");
 }
 
+/// Model points the bindings observe (bindings x 3) at (beta, theta, t): posed joints and
+/// posed landmark vertices.
+template <RealScalar Real>
+[[nodiscard]] RowsX3<double> bound_points(const body_model<Real>& m, const std::vector<keypoint_binding>& bindings,
+                                          const VecX<double>& beta, const VecX<double>& theta,
+                                          const Vec3<double>& translation, body_workspace<double>& ws,
+                                          jacobian_workspace<double>& jw) {
+  body_parameters<double> p(m);
+  p.beta = beta;
+  p.theta = theta;
+  p.translation = translation;
+  forward_joints(m, p, ws);
+  std::vector<index_t> ids;
+  for (const auto& b : bindings)
+    if (!b.is_joint) ids.push_back(b.index);
+  RowsX3<double> vertices(static_cast<index_t>(ids.size()), 3);
+  if (!ids.empty()) {
+    prepare_jacobians(m, p.theta, ws, jw);
+    MatX<double> unused(3 * static_cast<index_t>(ids.size()), body_parameter_layout(m).size());
+    vertices_jacobian(m, ws, jw, ids, vertices, unused);
+  }
+  RowsX3<double> out(static_cast<index_t>(bindings.size()), 3);
+  index_t v = 0;
+  for (std::size_t i = 0; i < bindings.size(); ++i)
+    out.row(static_cast<index_t>(i)) = bindings[i].is_joint ? RowsX3<double>(ws.posed_joints.row(bindings[i].index))
+                                                            : RowsX3<double>(vertices.row(v++));
+  return out;
+}
+
+struct shape_bias_estimate {
+  VecX<double> bias;  ///< empty: no estimate
+  double sigma = std::numeric_limits<double>::quiet_NaN();
+  int draws = 0;
+};
+
+/// The parametric bootstrap of the file comment: simulate the stage-1 observations from the
+/// stage-1 estimate x (beta, then theta_f and t_f per frame of `frames`), refit each simulation
+/// with the same estimator from x, and return the mean shift of beta. Draws come in antithetic
+/// pairs (noise e and -e), whose first-order shifts cancel exactly, leaving the second-order
+/// bias with a fraction of a plain draw's spread. The noise is calibrated, not assumed: a fit's
+/// residuals are smaller than the noise (the poses absorb part of it), so the draws run at
+/// sigma0 = the data's median residual, measure the median residual r0 sigma0 leaves, and the
+/// bias, second order in the noise, is rescaled to the implied sigma = sigma0 r / r0.
+template <RealScalar Real, class Term>
+[[nodiscard]] shape_bias_estimate estimate_shape_bias(const body_model<Real>& m,
+                                                      const std::vector<keypoint_binding>& bindings, const Term& term,
+                                                      const fit_options& o, const std::vector<index_t>& frames,
+                                                      const VecX<double>& x, const optim::box_bounds* bounds,
+                                                      optim::lm_workspace& lws) {
+  const index_t S = m.shape_parameters(), K = m.joints(), P = 3 * K + 3;
+  body_workspace<double> ws(m);
+  jacobian_workspace<double> jw(m);
+  const auto points_at = [&](const VecX<double>& xs) {
+    std::vector<RowsX3<double>> points;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const index_t c = S + static_cast<index_t>(i) * P;
+      points.push_back(bound_points(m, bindings, xs.head(S), xs.segment(c, 3 * K), xs.segment<3>(c + 3 * K), ws, jw));
+    }
+    return points;
+  };
+  // The median residual distance: robust to the outliers the loss down-weights.
+  const auto median_residual = [&](const Term& t, const std::vector<RowsX3<double>>& points) {
+    std::vector<double> d;
+    for (std::size_t i = 0; i < frames.size(); ++i)
+      for (std::size_t j = 0; j < bindings.size(); ++j)
+        if (t.observed(frames[i], bindings[j]))
+          d.push_back(t.distance(frames[i], bindings[j], points[i].row(static_cast<index_t>(j)).transpose()));
+    if (d.empty()) return std::numeric_limits<double>::quiet_NaN();
+    const auto mid = d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2);
+    std::nth_element(d.begin(), mid, d.end());
+    return *mid;
+  };
+  const std::vector<RowsX3<double>> estimate_points = points_at(x);
+  const double sigma0 = median_residual(term, estimate_points);
+  if (!(sigma0 > 0) || !std::isfinite(sigma0)) return {};
+
+  std::mt19937_64 rng(o.shape_bias_seed);
+  VecX<double> shift = VecX<double>::Zero(S);
+  double median_sum = 0;
+  int n = 0;
+  for (int pair = 0; 2 * pair < o.shape_bias_draws; ++pair) {
+    const std::mt19937_64 pair_state = rng;
+    for (const double sign : {1.0, -1.0}) {
+      rng = pair_state;  // the antithetic draw replays the same normals, negated
+      const Term simulation = term.simulated(bindings, frames, estimate_points, sign * sigma0, rng);
+      keypoint_fit_problem<Real, Term> problem(m, bindings, simulation, o, frames, true, x.head(S));
+      VecX<double> xs = x;
+      const auto summary = optim::levenberg_marquardt(problem, xs, lws, o.lm, bounds);
+      const bool fitted = summary.status == optim::lm_status::ok || summary.status == optim::lm_status::stalled ||
+                          summary.status == optim::lm_status::max_iterations;
+      const double median = fitted && xs.allFinite() ? median_residual(simulation, points_at(xs))
+                                                     : std::numeric_limits<double>::quiet_NaN();
+      if (!(median > 0) || !std::isfinite(median)) continue;
+      shift += xs.head(S) - x.head(S);
+      median_sum += median;
+      ++n;
+    }
+  }
+  if (n == 0) return {};
+  const double sigma = sigma0 * sigma0 / (median_sum / n);
+  return {shift / n * (sigma * sigma) / (sigma0 * sigma0), sigma, n};
+}
+
 /// The two-stage fit of the file comment over any data term (point_term, pixel_term): the LM
 /// loop, the priors, the frame selection, the starts and the report are the same for all.
 /// `keypoints` is the number of residual columns of the report.
@@ -415,6 +572,15 @@ template <RealScalar Real, class Term>
         res.beta = x.head(S);
         stage1_frames = startable;
         stage1_params = x.tail(x.size() - S);
+        if (options.shape_bias_draws > 0) {
+          const auto bias = estimate_shape_bias(m, bindings, term, options, startable, x, bb.lower.size() ? &bb : nullptr, lws);
+          if (bias.bias.size() == S) {
+            res.beta -= bias.bias;
+            res.shape_bias = bias.bias;
+            res.noise_sigma = bias.sigma;
+            res.shape_bias_draws = bias.draws;
+          }
+        }
       }
     }
   }
@@ -424,8 +590,6 @@ template <RealScalar Real, class Term>
   bool all_ok = true, converged = true;
   body_workspace<double> ws(m);
   jacobian_workspace<double> jw(m);
-  RowsX3<double> pos(1, 3);
-  MatX<double> Jv(3, body_parameter_layout(m).size());
   for (const index_t f : usable) {
     keypoint_fit_problem<Real, Term> problem(m, bindings, term, options, {f}, false, res.beta);
     // Start from whichever is closest (lowest cost): this frame's stage-1 pose, the previous
@@ -463,24 +627,10 @@ template <RealScalar Real, class Term>
     res.translations.row(f) = x.tail<3>().transpose();
     previous = x;
     // Residual distances (unweighted, in the term's unit).
-    body_parameters<double> p(m);
-    p.beta = res.beta;
-    p.theta = x.head(3 * K);
-    p.translation = x.tail<3>();
-    forward_joints(m, p, ws);
-    for (const auto& b : bindings) {
-      if (!term.observed(f, b)) continue;
-      Vec3<double> pt;
-      if (b.is_joint) {
-        pt = ws.posed_joints.row(b.index).transpose();
-      } else {
-        prepare_jacobians(m, p.theta, ws, jw);
-        const index_t id[] = {b.index};
-        vertices_jacobian(m, ws, jw, id, pos, Jv);
-        pt = pos.row(0).transpose();
-      }
-      res.residuals(f, b.keypoint) = term.distance(f, b, pt);
-    }
+    const RowsX3<double> points = bound_points(m, bindings, res.beta, x.head(3 * K), x.tail<3>(), ws, jw);
+    for (std::size_t i = 0; i < bindings.size(); ++i)
+      if (term.observed(f, bindings[i]))
+        res.residuals(f, bindings[i].keypoint) = term.distance(f, bindings[i], points.row(static_cast<index_t>(i)).transpose());
   }
   res.status = !all_ok || usable.size() != static_cast<std::size_t>(F) ? fit_status::some_frames_failed
                : converged                                             ? fit_status::ok

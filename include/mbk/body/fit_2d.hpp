@@ -25,6 +25,8 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <random>
 #include <vector>
 
 #include "mbk/body/fit.hpp"
@@ -64,6 +66,36 @@ class pixel_term {
       cams_.push_back(calibration::detail::to_ba_camera(*c));
       views_.push_back(c);
     }
+  }
+
+  /// The same term over simulated detections (the bootstrap of detail::estimate_shape_bias):
+  /// in each of `frames`, every usable detection of a bound keypoint is moved to the projection
+  /// of its model point (points[i]: bindings x 3 for frames[i]) plus sigma z per pixel
+  /// coordinate, z standard normal from rng, with the same confidence (missing when the point is
+  /// behind the camera; a negative sigma with the same rng state gives the antithetic draw).
+  template <class Rng>
+  [[nodiscard]] pixel_term simulated(const std::vector<keypoint_binding>& bindings, const std::vector<index_t>& frames,
+                                     const std::vector<RowsX3<double>>& points, double sigma, Rng& rng) const {
+    auto kp = std::make_shared<Keypoints2D>(kp_);
+    std::normal_distribution<double> unit(0.0, 1.0);
+    const auto noise = [&](Rng& g) { return sigma * unit(g); };
+    for (std::size_t i = 0; i < frames.size(); ++i)
+      for (std::size_t j = 0; j < bindings.size(); ++j)
+        for (index_t v = 0; v < views(); ++v) {
+          const index_t f = frames[i], k = bindings[j].keypoint;
+          if (!usable(v, f, k)) continue;
+          Vec2<double> u;
+          if (calibration::detail::project_with_jacobians(cams_[static_cast<std::size_t>(v)],
+                                                          points[i].row(static_cast<index_t>(j)).transpose(), u,
+                                                          nullptr, nullptr))
+          {
+            const double dx = noise(rng), dy = noise(rng);
+            kp->at(v, f, k).head<2>() = Vec2<double>(u.x() + dx, u.y() + dy);
+          }
+          else
+            kp->at(v, f, k).head<2>().setConstant(std::numeric_limits<double>::quiet_NaN());
+        }
+    return pixel_term(std::move(kp), *this);
   }
 
   using point_derivative = Eigen::Matrix<double, Eigen::Dynamic, 3>;
@@ -147,6 +179,11 @@ class pixel_term {
   }
 
  private:
+  pixel_term(std::shared_ptr<const Keypoints2D> owned, const pixel_term& like)
+      : owned_(std::move(owned)), kp_(*owned_), cams_(like.cams_), views_(like.views_), min_conf_(like.min_conf_),
+        loss_(like.loss_), scale_(like.scale_) {}
+
+  std::shared_ptr<const Keypoints2D> owned_;  ///< simulated detections (null: the caller's)
   const Keypoints2D& kp_;
   std::vector<calibration::detail::ba_camera> cams_;
   std::vector<const Camera*> views_;

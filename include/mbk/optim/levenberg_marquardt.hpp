@@ -185,7 +185,10 @@ lm_summary levenberg_marquardt(const P& problem, VecX<double>& x, lm_workspace& 
   bool normal_equations_stale = true;
   for (int it = 0; it < opt.max_iterations; ++it) {
     if (normal_equations_stale) {
-      ws.JtJ.noalias() = ws.J.transpose() * ws.J;
+      // Lower triangle only (a symmetric rank update: half the product's flops); A, the solve
+      // and the predicted decrease read it through selfadjointView.
+      ws.JtJ.setZero();
+      ws.JtJ.selfadjointView<Eigen::Lower>().rankUpdate(ws.J.transpose());
       ws.g.noalias() = ws.J.transpose() * ws.r;
       ws.diag = ws.JtJ.diagonal().cwiseMax(1e-12 * std::max(1.0, ws.JtJ.diagonal().maxCoeff()));
       normal_equations_stale = false;
@@ -196,7 +199,7 @@ lm_summary levenberg_marquardt(const P& problem, VecX<double>& x, lm_workspace& 
       break;
     }
     ++s.iterations;
-    ws.A = ws.JtJ;
+    ws.A = ws.JtJ.selfadjointView<Eigen::Lower>();
     ws.A.diagonal() += damping.lambda * ws.diag;
     ws.step = -ws.g;
     detail::hold_active_bounds(x, ws.g, bounds, ws.A, ws.step);
@@ -210,7 +213,7 @@ lm_summary levenberg_marquardt(const P& problem, VecX<double>& x, lm_workspace& 
       break;
     }
     // Predicted decrease of the Gauss-Newton model: L(0) - L(h) = -h^T g - 1/2 h^T J^T J h.
-    const double predicted = -ws.step.dot(ws.g) - 0.5 * ws.step.dot(ws.JtJ * ws.step);
+    const double predicted = -ws.step.dot(ws.g) - 0.5 * ws.step.dot(ws.JtJ.selfadjointView<Eigen::Lower>() * ws.step);
     ++s.evaluations;
     const bool ok = problem.evaluate(ws.x_trial, ws.r_trial, &ws.J_trial) && ws.r_trial.allFinite() && ws.J_trial.allFinite();
     const double trial_cost = ok ? 0.5 * ws.r_trial.squaredNorm() : std::numeric_limits<double>::infinity();
