@@ -1,7 +1,9 @@
 #pragma once
 // Helpers shared by the body-model tests: random parameters and central finite differences.
+#include <cstdint>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mbk/body/body_model.hpp"
@@ -84,6 +86,36 @@ inline std::string describe(const body::fit_result& r) {
                   std::to_string(r.shape_summary.final_cost) + "; frames:";
   for (const auto st : r.frame_status) s += " " + std::to_string(static_cast<int>(st));
   return s;
+}
+
+/// Three simulations of a data term (body/fit.hpp's bootstrap) over `frames`: noise-free
+/// (sigma 0), and the antithetic pair +sigma / -sigma drawn from one generator state.
+template <class Term>
+struct simulated_triple {
+  Term exact, plus, minus;
+};
+template <class Term>
+simulated_triple<Term> simulate_three(const Term& term, const std::vector<body::keypoint_binding>& bindings,
+                                      const std::vector<index_t>& frames, const std::vector<RowsX3<double>>& points,
+                                      double sigma, std::uint64_t seed) {
+  std::mt19937_64 g(seed);
+  Term exact = term.simulated(bindings, frames, points, 0.0, g);
+  const std::mt19937_64 state = g;
+  auto g1 = state, g2 = state;
+  Term plus = term.simulated(bindings, frames, points, sigma, g1);
+  Term minus = term.simulated(bindings, frames, points, -sigma, g2);
+  return {std::move(exact), std::move(plus), std::move(minus)};
+}
+
+/// Calls visit(frame, binding, model point, observed) for every binding in each of `frames`
+/// (points[i]: bindings x 3 for frames[i]), observed as `term` says.
+template <class Term, class Visit>
+void for_each_binding(const Term& term, const std::vector<body::keypoint_binding>& bindings,
+                      const std::vector<index_t>& frames, const std::vector<RowsX3<double>>& points, Visit visit) {
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    for (std::size_t j = 0; j < bindings.size(); ++j)
+      visit(frames[i], bindings[j], Vec3<double>(points[i].row(static_cast<index_t>(j)).transpose()),
+            term.observed(frames[i], bindings[j]));
 }
 
 }  // namespace mbk::test

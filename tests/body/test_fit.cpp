@@ -288,28 +288,21 @@ TEST_CASE("Simulated observations of the bootstrap: the model points plus noise,
   std::vector<RowsX3<double>> points;
   for (int f = 0; f < 2; ++f) points.push_back(RowsX3<double>::Random(static_cast<index_t>(bindings.size()), 3));
   const std::vector<index_t> frames{0, 1};
-  std::mt19937_64 g(3);
-  const auto exact = term.simulated(bindings, frames, points, 0.0, g);
-  const std::mt19937_64 state = g;
-  auto g1 = state, g2 = state;
-  const auto plus = term.simulated(bindings, frames, points, 0.01, g1);
-  const auto minus = term.simulated(bindings, frames, points, -0.01, g2);
+  const auto [exact, plus, minus] = simulate_three(term, bindings, frames, points, 0.01, 3);
   double worst_exact = 0, worst_mirror = 0, spread = 0;
   int n = 0;
-  for (std::size_t i = 0; i < frames.size(); ++i)
-    for (std::size_t j = 0; j < bindings.size(); ++j) {
-      const Vec3<double> p = points[i].row(static_cast<index_t>(j)).transpose();
-      if (!term.observed(frames[i], bindings[j])) {
-        CHECK(!exact.observed(frames[i], bindings[j]));
-        continue;
-      }
-      worst_exact = std::max(worst_exact, exact.distance(frames[i], bindings[j], p));
-      const Vec3<double> a = plus.anchor_points(frames[i]).block<1, 3>(0, 3 * bindings[j].keypoint).transpose();
-      const Vec3<double> b = minus.anchor_points(frames[i]).block<1, 3>(0, 3 * bindings[j].keypoint).transpose();
-      worst_mirror = std::max(worst_mirror, (a + b - 2 * p).norm());
-      spread += (a - p).squaredNorm();
-      n += 3;
+  for_each_binding(term, bindings, frames, points, [&](index_t f, const keypoint_binding& b, const Vec3<double>& p, bool seen) {
+    if (!seen) {
+      CHECK(!exact.observed(f, b));
+      return;
     }
+    worst_exact = std::max(worst_exact, exact.distance(f, b, p));
+    const Vec3<double> at_plus = plus.anchor_points(f).block<1, 3>(0, 3 * b.keypoint).transpose();
+    const Vec3<double> at_minus = minus.anchor_points(f).block<1, 3>(0, 3 * b.keypoint).transpose();
+    worst_mirror = std::max(worst_mirror, (at_plus + at_minus - 2 * p).norm());
+    spread += (at_plus - p).squaredNorm();
+    n += 3;
+  });
   CHECK(worst_exact == 0.0);
   CHECK(worst_mirror < 1e-15);
   CHECK(std::abs(std::sqrt(spread / n) / 0.01 - 1) < 0.2);  // ~140 normals: within 20 %

@@ -308,25 +308,17 @@ TEST_CASE("Simulated detections of the bootstrap: projections of the model point
     points.push_back(p);
   }
   const std::vector<index_t> frames{0, 1};
-  std::mt19937_64 g(9);
-  const auto exact = term.simulated(bindings, frames, points, 0.0, g);
-  const std::mt19937_64 state = g;
-  auto g1 = state, g2 = state;
-  const auto plus = term.simulated(bindings, frames, points, 1.5, g1);
-  const auto minus = term.simulated(bindings, frames, points, -1.5, g2);
+  const auto [exact, plus, minus] = simulate_three(term, bindings, frames, points, 1.5, 9);
   double worst_exact = 0, spread = 0, mirror_gap = 0;
   int n = 0;
-  for (std::size_t i = 0; i < frames.size(); ++i)
-    for (std::size_t j = 0; j < bindings.size(); ++j) {
-      const Vec3<double> p = points[i].row(static_cast<index_t>(j)).transpose();
-      if (!term.observed(frames[i], bindings[j])) continue;
-      worst_exact = std::max(worst_exact, exact.distance(frames[i], bindings[j], p));
-      // distance() is the RMS over the views: the mirrored draws are equally far from p.
-      mirror_gap = std::max(mirror_gap, std::abs(plus.distance(frames[i], bindings[j], p) -
-                                                 minus.distance(frames[i], bindings[j], p)));
-      spread += std::pow(plus.distance(frames[i], bindings[j], p), 2);
-      n += 2;
-    }
+  for_each_binding(term, bindings, frames, points, [&](index_t f, const keypoint_binding& b, const Vec3<double>& p, bool seen) {
+    if (!seen) return;
+    worst_exact = std::max(worst_exact, exact.distance(f, b, p));
+    // distance() is the RMS over the views: the mirrored draws are equally far from p.
+    mirror_gap = std::max(mirror_gap, std::abs(plus.distance(f, b, p) - minus.distance(f, b, p)));
+    spread += std::pow(plus.distance(f, b, p), 2);
+    n += 2;
+  });
   CHECK(worst_exact < 1e-9);
   CHECK(mirror_gap < 1e-9);
   CHECK(std::abs(std::sqrt(spread / n) / 1.5 - 1) < 0.2);  // ~100 keypoints x 4 views
