@@ -156,6 +156,14 @@ TEST_CASE("mbk pipeline and mbk synth: usage errors exit 2, bad projects and con
   r = mbk::test::run_cli({"pipeline", (dir / "empty").string(), "--config", (dir / "typo.toml").string()});
   CHECK(r.status == 1);
   CHECK(r.err.find("unknown key") != std::string::npos);
+  mbk::io::write_file_atomically(dir / "cutoff.toml", "[filtering]\ncutoff_selection = \"auto\"\n");
+  r = mbk::test::run_cli({"pipeline", (dir / "empty").string(), "--config", (dir / "cutoff.toml").string()});
+  CHECK(r.status == 1);
+  CHECK(r.err.find("filtering.cutoff_selection") != std::string::npos);
+  mbk::io::write_file_atomically(dir / "range.toml", "[filtering]\nmin_cutoff_hz = 8\nmax_cutoff_hz = 4\n");
+  r = mbk::test::run_cli({"pipeline", (dir / "empty").string(), "--config", (dir / "range.toml").string()});
+  CHECK(r.status == 1);
+  CHECK(r.err.find("filtering.max_cutoff_hz") != std::string::npos);
   mbk::io::write_file_atomically(dir / "filter.toml", "[kinetics]\nfilter = \"spline\"\n");
   r = mbk::test::run_cli({"pipeline", (dir / "empty").string(), "--config", (dir / "filter.toml").string()});
   CHECK(r.status == 1);

@@ -32,6 +32,8 @@ struct config {
   std::string filter = "butterworth";  ///< butterworth | none
   int filter_order = 4;                ///< overall (order/2 forward and backward)
   double cutoff_hz = 6;
+  std::string cutoff_selection = "fixed";  ///< fixed (cutoff_hz) | residual (Winter, per keypoint)
+  double min_cutoff_hz = 1, max_cutoff_hz = 12;  ///< the residual analysis's candidate range
   // [augmentation]
   /// Folders of marker augmenters (mbk model format, e.g. OpenCap's lower- and upper-body v0.3
   /// models converted by tools/keras_to_mbk.py), run in order; empty: the stage is skipped.
@@ -172,13 +174,21 @@ inline void only_keys(const std::string& file, const toml::table& t, const std::
       read_bool(file, *t, section, "undistort", c.undistort);
       read_number(file, *t, section, "max_gap", c.max_gap, 0, 1e6);
     } else if (section == "filtering") {
-      only_keys(file, *t, section, {"filter", "order", "cutoff_hz"});
+      only_keys(file, *t, section, {"filter", "order", "cutoff_hz", "cutoff_selection", "min_cutoff_hz", "max_cutoff_hz"});
       read_string(file, *t, section, "filter", c.filter);
       if (c.filter != "butterworth" && c.filter != "none")
         fail(file, *t->get("filter"), "filtering.filter", "expected \"butterworth\" or \"none\"");
       read_number(file, *t, section, "order", c.filter_order, 2, 16);
       if (c.filter_order % 2 != 0) fail(file, *t->get("order"), "filtering.order", "expected an even overall order");
       read_number(file, *t, section, "cutoff_hz", c.cutoff_hz, 0.01, 500);
+      read_string(file, *t, section, "cutoff_selection", c.cutoff_selection);
+      if (c.cutoff_selection != "fixed" && c.cutoff_selection != "residual")
+        fail(file, *t->get("cutoff_selection"), "filtering.cutoff_selection", "expected \"fixed\" or \"residual\"");
+      read_number(file, *t, section, "min_cutoff_hz", c.min_cutoff_hz, 0.1, 250);
+      read_number(file, *t, section, "max_cutoff_hz", c.max_cutoff_hz, 0.2, 250);
+      if (!(c.max_cutoff_hz > c.min_cutoff_hz))
+        fail(file, *t->get(t->contains("max_cutoff_hz") ? "max_cutoff_hz" : "min_cutoff_hz"), "filtering.max_cutoff_hz",
+             "expected max_cutoff_hz > min_cutoff_hz");
     } else if (section == "augmentation") {
       only_keys(file, *t, section, {"model", "marker_weight", "bodies"});
       read_strings(file, *t, section, "bodies", c.augmented_bodies);
@@ -248,6 +258,10 @@ spike_floor_m = 0.03          #   and never closer than this to the window's med
 filter = "butterworth"        # "butterworth" (zero lag) or "none"
 order = 4                     # overall order: order/2 forward and backward (Pose2Sim's convention)
 cutoff_hz = 6                 # low-pass cut-off (the method: 4th order, 6 Hz)
+cutoff_selection = "fixed"    # "fixed": cutoff_hz for every keypoint; "residual": each keypoint's
+                              # own, by Winter's residual analysis of its x, y, z
+min_cutoff_hz = 1             # the residual analysis's candidates: min .. max in 0.5 Hz steps
+max_cutoff_hz = 12            #   (max below half the frame rate)
 
 [augmentation]
 # Marker augmenters (mbk's model format: tools/keras_to_mbk.py converts OpenCap's Keras
