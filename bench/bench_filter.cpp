@@ -18,6 +18,7 @@
 
 #include "mbk/filter/butterworth.hpp"
 #include "mbk/filter/filtfilt.hpp"
+#include "mbk/filter/residual_analysis.hpp"
 #include "mbk/io/npy.hpp"
 #include "peer_timing.hpp"
 
@@ -98,6 +99,19 @@ void BM_SosFiltFiltSeries(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * x.size());
 }
 BENCHMARK(BM_SosFiltFiltSeries)->Arg(2)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+// Residual analysis of one keypoint (x, y, z) of a 40 s capture at 30 fps: 23 candidate
+// cut-offs (1-12 Hz), each a segment-wise zero-lag filter plus Stein's risk; the pipeline runs
+// it once per keypoint.
+void BM_ResidualAnalysisKeypoint(benchmark::State& state) {
+  const Eigen::MatrixXd x = trajectory_like(1200, 3);
+  for (auto _ : state) {
+    auto r = mbk::residual_analysis(x, 30.0);
+    benchmark::DoNotOptimize(r.least_risk_cutoff_hz);
+  }
+  state.SetItemsProcessed(state.iterations() * x.rows());
+}
+BENCHMARK(BM_ResidualAnalysisKeypoint)->Unit(benchmark::kMillisecond);
 
 void BM_ButterDesign(benchmark::State& state) {
   const int order = static_cast<int>(state.range(0));

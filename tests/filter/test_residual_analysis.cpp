@@ -47,7 +47,7 @@ TEST_CASE("Residual analysis: the noise estimate and a cut-off that beats the ra
   // chosen cut-off's error against the truth is a tenth of the error at 1 Hz (the signal
   // removed) and within 1.5x of the best candidate's (measured 1.0-1.35x: Winter's balance of
   // distortion and noise is not the least-error cut-off; it sits above it, here 3.5-4.4 Hz for
-  // signals up to 2 Hz).
+  // signals up to 2 Hz), while the least Stein risk picks the best candidate.
   const auto seed = GENERATE(take(8, random(1u, 1000000u)));
   CAPTURE(seed);
   std::mt19937 rng(seed);
@@ -64,9 +64,17 @@ TEST_CASE("Residual analysis: the noise estimate and a cut-off that beats the ra
   CAPTURE(chosen, best, rms_error_at(s, 1.0, rate), rms_error_at(s, 12.0, rate));
   CHECK(chosen < 0.1 * rms_error_at(s, 1.0, rate));
   CHECK(chosen < 1.5 * best);
+  // Stein's risk estimate finds the least-error candidate (measured: the best one, or within
+  // 0.1 % of its error).
   const double least_risk = rms_error_at(s, r.least_risk_cutoff_hz, rate);
   CAPTURE(r.least_risk_cutoff_hz, least_risk);
-  WARN("winter " << chosen / best << " risk " << least_risk / best << " fc " << r.cutoff_hz << " " << r.least_risk_cutoff_hz);
+  CHECK(least_risk < 1.05 * best);
+  // The risk estimate is the actual error within 15 % at every candidate (measured <= 10.5 %,
+  // where the error is mostly passed noise: a difference of the residual and the noise terms).
+  for (std::size_t i = 0; i < r.cutoffs.size(); ++i) {
+    CAPTURE(r.cutoffs[i]);
+    CHECK(std::abs(r.risks[i] / rms_error_at(s, r.cutoffs[i], rate) - 1) < 0.15);
+  }
   // The residuals fall as the cut-off rises (each candidate passes more of the signal and noise).
   for (std::size_t i = 1; i < r.residuals.size(); ++i) CHECK(r.residuals[i] <= r.residuals[i - 1] + 1e-12);
 }

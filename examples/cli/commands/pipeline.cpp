@@ -221,15 +221,16 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
   log.run("filtering", [&] {
     filtered = markers;
     if (cfg.filter == "none") return std::string("skipped (filter = none)");
-    if (cfg.cutoff_selection == "residual") {
+    if (cfg.cutoff_selection != "fixed") {
       if (!(cfg.max_cutoff_hz < cfg.frame_rate / 2))
         throw mbk::parse_error(project.string(), 0, "filtering.max_cutoff_hz",
                                "expected a cut-off below half the frame rate (" + mbk::pipeline::fixed(cfg.frame_rate / 2, 1) + " Hz)");
       const auto chosen = mbk::pipeline::filter_each_keypoint_at_its_residual_cutoff(
-          filtered, cfg.frame_rate, {cfg.filter_order, cfg.min_cutoff_hz, cfg.max_cutoff_hz, 0.5, 0.4}, cfg.cutoff_hz);
+          filtered, cfg.frame_rate, {cfg.filter_order, cfg.min_cutoff_hz, cfg.max_cutoff_hz, 0.5, 0.4}, cfg.cutoff_hz,
+          cfg.cutoff_selection == "least-risk");
       mbk::io::write_trc(project / "pose-3d" / (trial + "_filt.trc"), filtered);
-      return "Butterworth order " + std::to_string(cfg.filter_order) + ", zero lag, per-keypoint cut-offs by residual analysis " +
-             chosen;
+      return "Butterworth order " + std::to_string(cfg.filter_order) + ", zero lag, per-keypoint cut-offs (" +
+             cfg.cutoff_selection + ") " + chosen;
     }
     const auto sos = mbk::butter_sos<double>(cfg.filter_order / 2, cfg.cutoff_hz, mbk::filter_band::lowpass, cfg.frame_rate);
     mbk::sosfiltfilt_segments_in_place(sos, filtered);

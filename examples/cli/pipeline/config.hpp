@@ -32,7 +32,7 @@ struct config {
   std::string filter = "butterworth";  ///< butterworth | none
   int filter_order = 4;                ///< overall (order/2 forward and backward)
   double cutoff_hz = 6;
-  std::string cutoff_selection = "fixed";  ///< fixed (cutoff_hz) | residual (Winter, per keypoint)
+  std::string cutoff_selection = "least-risk";  ///< fixed (cutoff_hz) | residual (Winter) | least-risk, per keypoint
   double min_cutoff_hz = 1, max_cutoff_hz = 12;  ///< the residual analysis's candidate range
   // [augmentation]
   /// Folders of marker augmenters (mbk model format, e.g. OpenCap's lower- and upper-body v0.3
@@ -182,8 +182,9 @@ inline void only_keys(const std::string& file, const toml::table& t, const std::
       if (c.filter_order % 2 != 0) fail(file, *t->get("order"), "filtering.order", "expected an even overall order");
       read_number(file, *t, section, "cutoff_hz", c.cutoff_hz, 0.01, 500);
       read_string(file, *t, section, "cutoff_selection", c.cutoff_selection);
-      if (c.cutoff_selection != "fixed" && c.cutoff_selection != "residual")
-        fail(file, *t->get("cutoff_selection"), "filtering.cutoff_selection", "expected \"fixed\" or \"residual\"");
+      if (c.cutoff_selection != "fixed" && c.cutoff_selection != "residual" && c.cutoff_selection != "least-risk")
+        fail(file, *t->get("cutoff_selection"), "filtering.cutoff_selection",
+             "expected \"fixed\", \"residual\" or \"least-risk\"");
       read_number(file, *t, section, "min_cutoff_hz", c.min_cutoff_hz, 0.1, 250);
       read_number(file, *t, section, "max_cutoff_hz", c.max_cutoff_hz, 0.2, 250);
       if (!(c.max_cutoff_hz > c.min_cutoff_hz))
@@ -257,10 +258,12 @@ spike_floor_m = 0.03          #   and never closer than this to the window's med
 [filtering]
 filter = "butterworth"        # "butterworth" (zero lag) or "none"
 order = 4                     # overall order: order/2 forward and backward (Pose2Sim's convention)
-cutoff_hz = 6                 # low-pass cut-off (the method: 4th order, 6 Hz)
-cutoff_selection = "fixed"    # "fixed": cutoff_hz for every keypoint; "residual": each keypoint's
-                              # own, by Winter's residual analysis of its x, y, z
-min_cutoff_hz = 1             # the residual analysis's candidates: min .. max in 0.5 Hz steps
+cutoff_selection = "least-risk" # each keypoint's own cut-off: the candidate of least Stein risk
+                              # (estimated error) in a residual analysis of its x, y, z; "residual":
+                              # Winter's crossing in that analysis; "fixed": cutoff_hz for all
+cutoff_hz = 6                 # the fixed cut-off, and the fallback of a keypoint the analysis cannot
+                              # decide (the method: 4th order, 6 Hz)
+min_cutoff_hz = 1             # the analysis's candidates: min .. max in 0.5 Hz steps
 max_cutoff_hz = 12            #   (max below half the frame rate)
 
 [augmentation]
