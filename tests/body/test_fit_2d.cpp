@@ -326,3 +326,36 @@ TEST_CASE("Simulated detections of the bootstrap: projections of the model point
   CHECK(plus.usable(0, 0, 3));
   (void)m;
 }
+
+TEST_CASE("The shape-bias correction through cameras: the pixel noise estimated, the stature shortened", "[body][fit2d]") {
+  // Property (2D keypoints, 4 px noise in the method's 4 cameras, 8 frames): the bootstrap's
+  // noise estimate is the true 4 px within 10 % (measured 3.83-4.01 px over 4 bodies), the bias
+  // it removes lengthened the body by 0.1-1 cm (measured 0.34-0.41 cm), and the mean stature
+  // error over two bodies falls (measured over 4 bodies: plain +0.28 .. +0.84 cm, corrected
+  // -0.07 .. +0.51 cm).
+  const auto seed = GENERATE(take(1, random(1u, 1000000u)));
+  CAPTURE(seed);
+  const auto& m = procedural();
+  const auto bindings = body_25b_bindings();
+  const CameraSet cams = synth::method_camera_rig();
+  double plain_sum = 0, corrected_sum = 0;
+  for (unsigned b = 0; b < 2; ++b) {
+    std::mt19937 rng(seed + b);
+    const scene s = random_scene(bindings, 8, rng);
+    const Keypoints2D kp = detect(cams, body_25b_names(), s.y, 0.8, 4.0, rng);
+    fit_2d_options o;
+    const auto plain = fit(m, bindings, cams, kp, o);
+    o.fit.shape_bias_draws = 4;
+    const auto corrected = fit(m, bindings, cams, kp, o);
+    const double truth = procedural_shape_of(s.beta).shape.stature;
+    REQUIRE(corrected.shape_bias.size() == 4);
+    CAPTURE(corrected.noise_sigma, corrected.shape_bias[0]);
+    CHECK(std::abs(corrected.noise_sigma / 4.0 - 1) < 0.1);
+    CHECK(corrected.shape_bias[0] > 0.001);
+    CHECK(corrected.shape_bias[0] < 0.01);
+    plain_sum += procedural_shape_of(plain.beta).shape.stature - truth;
+    corrected_sum += procedural_shape_of(corrected.beta).shape.stature - truth;
+  }
+  CAPTURE(plain_sum / 2, corrected_sum / 2);
+  CHECK(std::abs(corrected_sum) < std::abs(plain_sum));
+}
