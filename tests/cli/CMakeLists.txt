@@ -15,6 +15,7 @@ mbk_add_catch_test(NAME test_cli
     test_cli_calib_refine.cpp
     test_cli_body.cpp
     test_cli_pipeline.cpp
+    test_pipeline_outliers.cpp
     test_cli_report_browser.cpp
   LIBS mbk::io LABELS cli)
 mbk_use_cli(test_cli)
@@ -23,3 +24,5 @@ if(TARGET mbk::opencv)
   target_link_libraries(test_cli PRIVATE mbk::opencv)
   target_compile_definitions(test_cli PRIVATE MBK_HAVE_OPENCV=1)
 endif()
+# test_pipeline_outliers.cpp tests a pipeline stage's header directly (header-only, mbk headers only).
+target_include_directories(test_cli PRIVATE "${PROJECT_SOURCE_DIR}/examples/cli")

@@ -24,7 +24,7 @@ struct config {
   int min_cameras = 2;
   bool undistort = true;
   int max_gap = 10;  ///< frames filled by cubic interpolation after triangulation
-  bool reject_spikes = true;  ///< Hampel identifier on the 3D keypoints (pipeline/outliers.hpp)
+  bool reject_spikes = true;  ///< outlier identifier on the 3D keypoints (pipeline/outliers.hpp)
   int spike_half_window = 7;
   double spike_k = 3;
   double spike_floor_m = 0.03;
@@ -250,10 +250,11 @@ reprojection_error_px = 15    # mean reprojection error above which cameras are 
 min_cameras = 2               # fewest cameras a point may be triangulated from
 undistort = true              # undistort the keypoints before the DLT
 max_gap = 10                  # longest gap (frames) filled by cubic interpolation
-reject_spikes = true          # Hampel identifier on the 3D keypoints before gap filling:
+reject_spikes = true          # outlier identifier on the 3D keypoints before gap filling:
 spike_half_window = 7         #   window of 2 h + 1 frames centred on each sample,
 spike_k = 3                   #   reject beyond k robust standard deviations (1.4826 MAD)
-spike_floor_m = 0.03          #   and never closer than this to the window's median (m)
+spike_floor_m = 0.03          #   of a local quadratic's residuals, and never closer than this
+                              #   to its prediction (m)
 
 [filtering]
 filter = "butterworth"        # "butterworth" (zero lag) or "none"

@@ -1,20 +1,30 @@
 #pragma once
-// Spike rejection on triangulated keypoints, before gap filling and filtering: a Hampel
-// identifier on the 3D positions (Hampel 1974; Pearson 2002 for its use on series). For every
-// marker and frame f, with the window W of the 2h + 1 frames centred on f (present samples only):
-//   m    = component-wise median of the positions in W,
-//   d_i  = |x_i - m| for i in W,   s = 1.4826 median_i d_i   (the MAD scaled to a standard deviation),
-//   x_f is rejected (set missing) when |x_f - m| > max(k s, floor).
-// Why it is needed: the triangulation keeps a point whenever some camera set reprojects within
-// the threshold, and when a keypoint is hidden from both lateral cameras the anterior and
-// posterior cameras, which face each other, see it along nearly the same line, so its depth
-// is unconstrained (metres off on synthetic captures) while the reprojection error stays small.
-// A 6 Hz low-pass does not remove such spikes (it spreads them over neighbouring frames), and
-// IK then bends the whole chain towards them. The floor keeps the identifier from rejecting
-// genuine motion in windows where the keypoint barely moves (s near 0).
+// Spike rejection on triangulated keypoints, before gap filling and filtering: an outlier
+// identifier in the manner of Hampel's (Hampel 1974; Pearson 2002 for its use on series), with
+// the window's median replaced by a local quadratic so that it follows motion. For every marker
+// and frame f, with the window W of the other present samples among the 2h + 1 frames centred
+// on f (times t relative to f):
+//   q(t) = the least-squares quadratic through W (per coordinate), p = q(0) the prediction at f,
+//   r_i  = |x_i - q(t_i)| for i in W,   s = 1.4826 median_i r_i   (a robust standard deviation),
+//   x_f is rejected (set missing) when |x_f - p| > max(k s, floor).
+// Why the quadratic: the plain Hampel identifier measures each sample against the window's
+// median, and a swinging arm's window median is far from every sample (at 1 m/s the window spans
+// 45 cm), so its scale grows with the speed and an 8 cm elbow outlier passes (measured on the
+// synthetic walk: docs/accuracy_diagnostics.md, fourth pass). A quadratic through +-h frames
+// leaves millimetres of a gait-like motion at the centre (the window is symmetric, so the odd
+// terms vanish there), and leaving x_f out of the fit keeps a spike from hiding itself.
+// Why spikes are there at all: the triangulation keeps a point whenever some camera set
+// reprojects within the threshold, and when a keypoint is hidden from both lateral cameras the
+// anterior and posterior cameras, which face each other, see it along nearly the same line, so
+// its depth is unconstrained (metres off on synthetic captures) while the reprojection error
+// stays small. A 6 Hz low-pass does not remove such spikes (it spreads them over neighbouring
+// frames), and IK then bends the whole chain towards them. The floor keeps the identifier from
+// rejecting genuine motion where the fit is near perfect (s near 0).
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "mbk/core/marker_trajectory.hpp"
@@ -25,7 +35,7 @@ namespace mbk::pipeline {
 struct spike_options {
   index_t half_window = 7;  ///< h: frames on each side (0.23 s at 30 fps)
   double k = 3.0;           ///< threshold in robust standard deviations
-  double floor_m = 0.03;    ///< never reject a sample closer than this to the window median
+  double floor_m = 0.03;    ///< never reject a sample closer than this to the prediction
 };
 
 namespace detail::spikes {
@@ -36,30 +46,32 @@ inline double median(std::vector<double>& v) { return median_in_place(v); }
 inline long reject_spikes(MarkerTrajectory& t, const spike_options& o = {}) {
   const index_t F = t.frames();
   long rejected = 0;
-  std::vector<double> c[3], d;
-  std::vector<Vec3<double>> window;
+  std::vector<double> residual;
   std::vector<char> reject(static_cast<std::size_t>(F));
+  Eigen::MatrixXd A, Y;
   for (index_t k = 0; k < t.markers(); ++k) {
     std::fill(reject.begin(), reject.end(), 0);
     for (index_t f = 0; f < F; ++f) {
       const Vec3<double> x = t.frame(f).row(k).transpose();
       if (!x.allFinite()) continue;
-      window.clear();
-      for (index_t g = std::max<index_t>(0, f - o.half_window); g <= std::min(F - 1, f + o.half_window); ++g) {
-        const Vec3<double> y = t.frame(g).row(k).transpose();
-        if (y.allFinite()) window.push_back(y);
+      const index_t lo = std::max<index_t>(0, f - o.half_window), hi = std::min(F - 1, f + o.half_window);
+      index_t n = 0;
+      for (index_t g = lo; g <= hi; ++g) n += g != f && t.frame(g).row(k).allFinite();
+      if (n < 5) continue;  // too few samples to tell a spike from motion
+      A.resize(n, 3);
+      Y.resize(n, 3);
+      index_t i = 0;
+      for (index_t g = lo; g <= hi; ++g) {
+        if (g == f || !t.frame(g).row(k).allFinite()) continue;
+        const auto dt = static_cast<double>(g - f);
+        A.row(i) << 1.0, dt, dt * dt;
+        Y.row(i++) = t.frame(g).row(k);
       }
-      if (window.size() < 5) continue;  // too few samples to tell a spike from motion
-      Vec3<double> m;
-      for (int a = 0; a < 3; ++a) {
-        c[a].clear();
-        for (const auto& y : window) c[a].push_back(y[a]);
-        m[a] = detail::spikes::median(c[a]);
-      }
-      d.clear();
-      for (const auto& y : window) d.push_back((y - m).norm());
-      const double s = 1.4826 * detail::spikes::median(d);
-      if ((x - m).norm() > std::max(o.k * s, o.floor_m)) reject[static_cast<std::size_t>(f)] = 1;
+      const Eigen::Matrix3d coef = A.colPivHouseholderQr().solve(Y);
+      residual.clear();
+      for (index_t r = 0; r < n; ++r) residual.push_back((Y.row(r) - A.row(r) * coef).norm());
+      const double s = 1.4826 * detail::spikes::median(residual);
+      if ((x - coef.row(0).transpose()).norm() > std::max(o.k * s, o.floor_m)) reject[static_cast<std::size_t>(f)] = 1;
     }
     // Decide on the original samples first, then remove, so a spike does not hide its neighbours.
     for (index_t f = 0; f < F; ++f)
