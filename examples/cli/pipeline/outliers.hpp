@@ -21,12 +21,13 @@
 // frames), and IK then bends the whole chain towards them. The floor keeps the identifier from
 // rejecting genuine motion where the fit is near perfect (s near 0).
 
-#include <Eigen/Dense>
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
+#include "mbk/core/eigen_types.hpp"
 #include "mbk/core/marker_trajectory.hpp"
 #include "mbk/core/median.hpp"
 
@@ -46,30 +47,35 @@ inline double median(std::vector<double>& v) { return median_in_place(v); }
 inline long reject_spikes(MarkerTrajectory& t, const spike_options& o = {}) {
   const index_t F = t.frames();
   long rejected = 0;
-  std::vector<double> residual;
+  std::vector<double> residual, times;
+  std::vector<Vec3<double>> samples;
   std::vector<char> reject(static_cast<std::size_t>(F));
-  Eigen::MatrixXd A, Y;
   for (index_t k = 0; k < t.markers(); ++k) {
     std::fill(reject.begin(), reject.end(), 0);
     for (index_t f = 0; f < F; ++f) {
       const Vec3<double> x = t.frame(f).row(k).transpose();
       if (!x.allFinite()) continue;
-      const index_t lo = std::max<index_t>(0, f - o.half_window), hi = std::min(F - 1, f + o.half_window);
-      index_t n = 0;
-      for (index_t g = lo; g <= hi; ++g) n += g != f && t.frame(g).row(k).allFinite();
-      if (n < 5) continue;  // too few samples to tell a spike from motion
-      A.resize(n, 3);
-      Y.resize(n, 3);
-      index_t i = 0;
-      for (index_t g = lo; g <= hi; ++g) {
-        if (g == f || !t.frame(g).row(k).allFinite()) continue;
-        const auto dt = static_cast<double>(g - f);
-        A.row(i) << 1.0, dt, dt * dt;
-        Y.row(i++) = t.frame(g).row(k);
+      samples.clear();
+      times.clear();
+      for (index_t g = std::max<index_t>(0, f - o.half_window); g <= std::min(F - 1, f + o.half_window); ++g) {
+        const Vec3<double> y = t.frame(g).row(k).transpose();
+        if (g == f || !y.allFinite()) continue;
+        samples.push_back(y);
+        times.push_back(static_cast<double>(g - f));
       }
-      const Eigen::Matrix3d coef = A.colPivHouseholderQr().solve(Y);
+      if (samples.size() < 5) continue;  // too few samples to tell a spike from motion
+      // The quadratic's coefficients (rows: constant, t, t^2; a column per coordinate) from its
+      // 3 x 3 normal equations (t is a few frames, so they are well conditioned).
+      Mat3<double> AtA = Mat3<double>::Zero(), AtY = Mat3<double>::Zero();
+      for (std::size_t i = 0; i < samples.size(); ++i) {
+        const Vec3<double> a(1.0, times[i], times[i] * times[i]);
+        AtA += a * a.transpose();
+        AtY += a * samples[i].transpose();
+      }
+      const Mat3<double> coef = AtA.ldlt().solve(AtY);
       residual.clear();
-      for (index_t r = 0; r < n; ++r) residual.push_back((Y.row(r) - A.row(r) * coef).norm());
+      for (std::size_t i = 0; i < samples.size(); ++i)
+        residual.push_back((samples[i] - coef.transpose() * Vec3<double>(1.0, times[i], times[i] * times[i])).norm());
       const double s = 1.4826 * detail::spikes::median(residual);
       if ((x - coef.row(0).transpose()).norm() > std::max(o.k * s, o.floor_m)) reject[static_cast<std::size_t>(f)] = 1;
     }

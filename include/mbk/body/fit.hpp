@@ -49,7 +49,6 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
-#include <optional>
 #include <random>
 #include <vector>
 
@@ -162,12 +161,11 @@ class point_term {
                                      const std::vector<RowsX3<double>>& points, double sigma, Rng& rng) const {
     auto y = std::make_shared<MatXRowMajor<double>>(y_);
     std::normal_distribution<double> unit(0.0, 1.0);
-    const auto noise = [&](Rng& g) { return sigma * unit(g); };
     for (std::size_t i = 0; i < frames.size(); ++i)
       for (std::size_t j = 0; j < bindings.size(); ++j) {
         if (!observed(frames[i], bindings[j])) continue;
         for (index_t d = 0; d < 3; ++d)
-          (*y)(frames[i], 3 * bindings[j].keypoint + d) = points[i](static_cast<index_t>(j), d) + noise(rng);
+          (*y)(frames[i], 3 * bindings[j].keypoint + d) = points[i](static_cast<index_t>(j), d) + sigma * unit(rng);
       }
     return point_term(std::move(y), c_, loss_, scale_);
   }

@@ -78,22 +78,19 @@ class pixel_term {
                                      const std::vector<RowsX3<double>>& points, double sigma, Rng& rng) const {
     auto kp = std::make_shared<Keypoints2D>(kp_);
     std::normal_distribution<double> unit(0.0, 1.0);
-    const auto noise = [&](Rng& g) { return sigma * unit(g); };
     for (std::size_t i = 0; i < frames.size(); ++i)
       for (std::size_t j = 0; j < bindings.size(); ++j)
         for (index_t v = 0; v < views(); ++v) {
           const index_t f = frames[i], k = bindings[j].keypoint;
           if (!usable(v, f, k)) continue;
           Vec2<double> u;
-          if (calibration::detail::project_with_jacobians(cams_[static_cast<std::size_t>(v)],
-                                                          points[i].row(static_cast<index_t>(j)).transpose(), u,
-                                                          nullptr, nullptr))
-          {
-            const double dx = noise(rng), dy = noise(rng);
-            kp->at(v, f, k).head<2>() = Vec2<double>(u.x() + dx, u.y() + dy);
-          }
-          else
+          const Vec3<double> p = points[i].row(static_cast<index_t>(j)).transpose();
+          if (!calibration::detail::project_with_jacobians(cams_[static_cast<std::size_t>(v)], p, u, nullptr, nullptr)) {
             kp->at(v, f, k).head<2>().setConstant(std::numeric_limits<double>::quiet_NaN());
+            continue;
+          }
+          const double dx = sigma * unit(rng), dy = sigma * unit(rng);  // x first, then y
+          kp->at(v, f, k).head<2>() = Vec2<double>(u.x() + dx, u.y() + dy);
         }
     return pixel_term(std::move(kp), *this);
   }

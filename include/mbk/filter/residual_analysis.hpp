@@ -87,10 +87,13 @@ template <class Derived>
   using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;
   const Matrix x = channels.template cast<double>();
   residual_analysis_result res;
+  std::vector<double> traces;  // tr(A) / n of each candidate's filter (Stein's risk below)
   for (double fc = o.min_hz; fc <= o.max_hz + 1e-9; fc += o.step_hz) {
     Matrix y = x;
-    const auto report = sosfiltfilt_segments_in_place(butter_sos<double>(o.order / 2, fc, filter_band::lowpass, rate), y);
+    const auto sos = butter_sos<double>(o.order / 2, fc, filter_band::lowpass, rate);
+    const auto report = sosfiltfilt_segments_in_place(sos, y);
     if (report.filtered == 0) return res;  // no run long enough to filter
+    traces.push_back(detail::zero_lag_mean_response(sos));
     double sum = 0;
     index_t n = 0;
     for (index_t i = 0; i < x.size(); ++i)
@@ -120,8 +123,7 @@ template <class Derived>
   // Stein's unbiased risk per candidate (file comment), and its minimiser.
   double least = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < res.cutoffs.size(); ++i) {
-    const double trace = detail::zero_lag_mean_response(butter_sos<double>(o.order / 2, res.cutoffs[i], filter_band::lowpass, rate));
-    const double risk2 = res.residuals[i] * res.residuals[i] - a * a + 2 * a * a * trace;
+    const double risk2 = res.residuals[i] * res.residuals[i] - a * a + 2 * a * a * traces[i];
     res.risks.push_back(std::sqrt(std::max(0.0, risk2)));
     if (risk2 < least) {
       least = risk2;
