@@ -45,6 +45,7 @@
 #include "pipeline/kinetics.hpp"
 #include "pipeline/report.hpp"
 #include "pipeline/outliers.hpp"
+#include "pipeline/pelvis_tilt.hpp"
 #include "pipeline/scaling.hpp"
 
 namespace fs = std::filesystem;
@@ -176,6 +177,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
   mbk::MarkerTrajectory markers, filtered;
   std::optional<mbk::kinematics::model> model;
   mbk::Storage motion;
+  mbk::kinematics::ik_trajectory ik_motion;  // the IK stage's solution (radians, metres)
   double height = cfg.height_m, mass = cfg.mass_kg;
   double low_likelihood_percent = NAN;
   mbk::anthropometry::measurements anthro;
@@ -297,7 +299,8 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     const mbk::kinematics::ik_solver solver(*model, ik_tasks(*model, cfg, augmented), filtered.marker_names());
     mbk::kinematics::ik_options io;
     io.accuracy = cfg.ik_accuracy;
-    const auto traj = mbk::kinematics::solve_trajectory(solver, filtered, 0, filtered.frames() - 1, io);
+    ik_motion = mbk::kinematics::solve_trajectory(solver, filtered, 0, filtered.frames() - 1, io);
+    const auto& traj = ik_motion;
     // The motion's time axis starts where the ground truth's does (frame 0 at t = 0).
     std::vector<double> times(traj.times.size());
     for (std::size_t i = 0; i < times.size(); ++i) times[i] = double(i) / cfg.frame_rate;
@@ -313,12 +316,13 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     return std::to_string(traj.reports.size()) + " frames, mean marker RMS error " +
            mbk::pipeline::fixed(n ? 1000 * rms / double(n) : NAN, 1) + " mm";
   });
+  const mbk::anthropometry::procedural_measurer pm;
+  std::optional<mbk::pipeline::silhouette_body_result> fitted;
+  std::optional<mbk::io::mask_trial> masks;
   log.run("anthropometry", [&] {
-    const mbk::anthropometry::procedural_measurer pm;
-    std::optional<mbk::pipeline::silhouette_body_result> fitted;
     std::string why = "the project has no masks/ folder";
     if (!cfg.silhouettes) why = "anthropometry.silhouettes = false";
-    else if (const auto masks = mbk::io::find_mask_trial(project, cams)) {
+    else if ((masks = mbk::io::find_mask_trial(project, cams))) {
       for (const auto& n : masks->notes()) notes.push_back("masks: " + n);
       mbk::pipeline::silhouette_body_options so;
       so.frames = cfg.silhouette_frames;
@@ -354,6 +358,35 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
       check = "; visual hull / fitted body volume " + mbk::pipeline::fixed(j["silhouette_fit"]["hull_to_body_volume_ratio"].get<double>(), 3);
     return "height " + mbk::pipeline::fixed(height, 3) + " m, weight " + mbk::pipeline::fixed(mass, 1) + " kg (" +
            j["weight_source"].get<std::string>() + ")" + check;
+  });
+  log.run("pelvis", [&] {
+    if (!cfg.pelvis_from_silhouettes) return std::string("skipped (kinematics.pelvis_from_silhouettes = false)");
+    if (!fitted) return std::string("skipped (no silhouette fit: the tilt stays the IK priors')");
+    mbk::pipeline::pelvis_tilt_options po;
+    po.frame_step = cfg.pelvis_frame_step;
+    po.search_deg = cfg.pelvis_search_deg;
+    po.loss_scale_px = cfg.silhouette_loss_px;
+    po.crop_margin_px = cfg.silhouette_crop_margin_px;
+    const auto r = mbk::pipeline::resolve_pelvis_tilt(*model, ik_tasks(*model, cfg, augmented), filtered, ik_motion.coordinates,
+                                                      pm.model, fitted->fit.beta, cams, *masks, poses.first_frame, po);
+    if (r.measured == 0) {
+      notes.push_back("pelvis: no frame's silhouettes gave a tilt; the tilt is the IK priors'");
+      return std::string("no frame measured (the tilt stays the IK priors')");
+    }
+    std::vector<double> times(std::size_t(r.coordinates.rows()));
+    for (std::size_t i = 0; i < times.size(); ++i) times[i] = double(i) / cfg.frame_rate;
+    motion = mbk::kinematics::motion_to_storage(*model, times, r.coordinates);
+    mbk::io::write_storage(project / "kinematics" / (trial + ".mot"), motion);
+    double mean = 0, lo = INFINITY, hi = -INFINITY;
+    for (const double d : r.offset_deg)
+      if (std::isfinite(d)) {
+        mean += d;
+        lo = std::min(lo, d);
+        hi = std::max(hi, d);
+      }
+    return "tilt from the silhouettes of " + std::to_string(r.measured) + " of " + std::to_string(r.frames.size()) +
+           " frames (every " + std::to_string(po.frame_step) + "), offset from IK's " + mbk::pipeline::fixed(mean / double(r.measured), 2) +
+           " deg on average (" + mbk::pipeline::fixed(lo, 2) + " .. " + mbk::pipeline::fixed(hi, 2) + ")";
   });
   std::optional<mbk::pipeline::kinetics_result> loads;
   log.run("kinetics", [&] {

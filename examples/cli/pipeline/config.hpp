@@ -56,6 +56,11 @@ struct config {
   /// pelvis and lumbar spine, the split is even (a lumbar-to-pelvis ratio near 1 at full forward
   /// flexion). Pose2Sim's BODY_25B setup puts 0.1 on L5_S1_Flex_Ext.
   double lumbar_prior = 1e-4;
+  /// The pelvis tilt measured on the silhouettes (pipeline/pelvis_tilt.hpp) when the project has
+  /// masks and the anthropometry stage fitted the body to them.
+  bool pelvis_from_silhouettes = true;
+  int pelvis_frame_step = 3;       ///< refine every n-th frame, interpolate between
+  double pelvis_search_deg = 8;    ///< tilt offsets searched around IK's
   // [anthropometry]
   bool silhouettes = true;          ///< fit the body's girth to masks/ when the project has them
   int silhouette_frames = 4;        ///< frames whose silhouettes are fitted
@@ -205,10 +210,14 @@ inline void only_keys(const std::string& file, const toml::table& t, const std::
       read_bool(file, *t, section, "enabled", c.scale);
       read_number(file, *t, section, "static_fraction", c.static_fraction, 1e-3, 1);
     } else if (section == "kinematics") {
-      only_keys(file, *t, section, {"ik_accuracy", "pelvis_tilt_prior", "lumbar_prior"});
+      only_keys(file, *t, section, {"ik_accuracy", "pelvis_tilt_prior", "lumbar_prior", "pelvis_from_silhouettes",
+                                    "pelvis_frame_step", "pelvis_search_deg"});
       read_number(file, *t, section, "ik_accuracy", c.ik_accuracy, 1e-12, 1);
       read_number(file, *t, section, "pelvis_tilt_prior", c.pelvis_tilt_prior, 0, 1e3);
       read_number(file, *t, section, "lumbar_prior", c.lumbar_prior, 0, 1e3);
+      read_bool(file, *t, section, "pelvis_from_silhouettes", c.pelvis_from_silhouettes);
+      read_number(file, *t, section, "pelvis_frame_step", c.pelvis_frame_step, 1, 1000);
+      read_number(file, *t, section, "pelvis_search_deg", c.pelvis_search_deg, 1, 30);
     } else if (section == "anthropometry") {
       only_keys(file, *t, section, {"silhouettes", "frames", "loss_scale_px", "crop_margin_px", "visual_hull", "hull_cell_m",
                                     "hull_refinements"});
@@ -300,6 +309,13 @@ ik_accuracy = 1e-5            # IK convergence (OpenSim's accuracy)
 # biases real trunk flexion.
 pelvis_tilt_prior = 1e-4
 lumbar_prior = 1e-4
+# The split the priors make is the hip angles' largest error (the hip flexion is the thigh
+# relative to the pelvis). With masks, the pelvis tilt is measured on the silhouettes after the
+# anthropometry stage fitted the body: along the tilt, with the keypoints kept fitted, the tilt
+# whose posed body's outline best matches the masks (examples/cli/pipeline/pelvis_tilt.hpp).
+pelvis_from_silhouettes = true
+pelvis_frame_step = 3         # measured every 3rd frame, interpolated between
+pelvis_search_deg = 8         # offsets searched around the priors' tilt (+- deg)
 
 [anthropometry]
 # With masks/<camera>/*.png in the project (binary person masks, e.g. mbk synth's), the built-in

@@ -11,17 +11,10 @@
 //
 // where sdf_view is the signed distance to the observed mask's outline (render/distance_transform.hpp,
 // pixels, negative inside), pi_view the camera's projection (lens distortion included) and
-// outline(view) the mesh's outer outline in that view: the vertices of the contour generator (edges
-// between a face turned towards the camera and one turned away) that project onto the outline of
-// the rendered model mask (within `outline_band` pixels of it: both mask and background in the
-// window around the vertex's pixel), so that contours inside the silhouette (an arm in front of
-// the trunk) are left out. c_i is the signed distance of the rendered model mask at the vertex
-// when it was selected: a contour vertex is not exactly on the outline (the contour generator of a
-// triangle mesh zigzags, and the outline is quantised to pixels), and taking the observed field
-// relative to the model's own makes the residuals vanish exactly when the rendered and observed
-// masks agree (with c_i = 0 the zigzag biases the fit to a fatter body, ~0.6 % in volume). It is
-// the chamfer-type silhouette distance of the literature in signed form (a too thin body has its
-// outline inside the mask, sdf < c, and is pushed outwards). rho is the robust loss of
+// outline(view) the mesh's outer outline in that view with c_i the rendered model mask's own
+// signed distance at vertex i (body/silhouette_outline.hpp; with c_i = 0 the zigzag of a triangle
+// mesh's contour generator biases the fit to a fatter body, ~0.6 % in volume). A too thin body has
+// its outline inside the mask, sdf < c, and is pushed outwards. rho is the robust loss of
 // body/fit.hpp (pixels), for mask errors and parts the pose gets wrong.
 //
 // With the pose fixed, the skinned vertices are affine in beta (A_k's rotations depend on theta
@@ -44,6 +37,7 @@
 #include "mbk/body/fit.hpp"
 #include "mbk/body/forward.hpp"
 #include "mbk/body/jacobians.hpp"
+#include "mbk/body/silhouette_outline.hpp"
 #include "mbk/core/eigen_types.hpp"
 #include "mbk/core/error.hpp"
 #include "mbk/core/image.hpp"
@@ -95,35 +89,6 @@ struct silhouette_fit_result {
 
 namespace detail::silhouette {
 
-/// The undirected edges of a closed mesh with their two faces (a contour generator is an edge
-/// whose faces face opposite ways).
-struct edge_faces {
-  std::int32_t a, b;
-  index_t f0, f1;
-};
-
-[[nodiscard]] inline std::vector<edge_faces> mesh_edges(const face_list& faces) {
-  struct half {
-    std::int32_t lo, hi;
-    index_t face;
-  };
-  std::vector<half> hs;
-  hs.reserve(static_cast<std::size_t>(3 * faces.rows()));
-  for (index_t f = 0; f < faces.rows(); ++f)
-    for (int c = 0; c < 3; ++c) {
-      const std::int32_t u = faces(f, c), v = faces(f, (c + 1) % 3);
-      hs.push_back({std::min(u, v), std::max(u, v), f});
-    }
-  std::sort(hs.begin(), hs.end(), [](const half& x, const half& y) { return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi; });
-  std::vector<edge_faces> edges;
-  for (std::size_t i = 0; i + 1 < hs.size(); ++i)
-    if (hs[i].lo == hs[i + 1].lo && hs[i].hi == hs[i + 1].hi) {
-      edges.push_back({hs[i].lo, hs[i].hi, hs[i].face, hs[i + 1].face});
-      ++i;
-    }
-  return edges;
-}
-
 /// Pixel of X and its 2 x 3 derivative by central differences of the camera model (1e-6 m: the
 /// error, ~1e-9 relative, is far below that of the sdf's bilinear gradient it multiplies).
 template <class C>
@@ -140,21 +105,6 @@ template <class C>
                  cam.project(Xm.template cast<S>()).template cast<double>()) / (2 * h);
   }
   return dq.allFinite();
-}
-
-/// True when the (2r + 1)^2 pixels around q's pixel, r = ceil(band), hold both mask and background:
-/// q lies within about `band` pixels of the mask's outline.
-[[nodiscard]] inline bool near_outline(const gray_image& mask, const Vec2<double>& q, double band) {
-  const auto r = static_cast<index_t>(std::ceil(band));
-  const auto x = static_cast<index_t>(std::lround(q.x())), y = static_cast<index_t>(std::lround(q.y()));
-  bool in = false, out = false;
-  for (index_t yy = y - r; yy <= y + r; ++yy)
-    for (index_t xx = x - r; xx <= x + r; ++xx) {
-      const bool m = mask.contains(xx, yy) && mask(xx, yy) != 0;
-      in = in || m;
-      out = out || !m;
-    }
-  return in && out;
 }
 
 /// A frame's vertices as an affine function of z: v(z) = base + D z (rows 3v + c).
@@ -193,14 +143,6 @@ template <RealScalar Real>
   }
   return out;
 }
-
-/// One outline observation: vertex `vertex` of frame `frame` seen in view `view`, and the model's
-/// own signed distance at it when it was selected (the offset the observed field must match).
-struct outline_point {
-  index_t frame, view, vertex;
-  double model_sdf;
-  friend bool operator==(const outline_point&, const outline_point&) = default;
-};
 
 template <class C>
 class problem {
@@ -269,55 +211,6 @@ class problem {
   return uni == 0 ? 1.0 : static_cast<double>(inter) / static_cast<double>(uni);
 }
 
-namespace detail::silhouette {
-
-/// What the outline selection needs of one view: every vertex's pixel (NaN behind the camera),
-/// which faces are turned towards the camera, and the rendered mask.
-struct view_projection {
-  std::vector<Vec2<double>> pixel;
-  std::vector<std::uint8_t> front;
-  gray_image mask;
-};
-
-/// Projects a closed mesh into `cam` and renders its mask from the front faces only: for a closed
-/// mesh every ray that meets the surface enters it through a front face, so their union is the
-/// silhouette, without a depth test and with half the triangles.
-template <class C>
-void project_view(const C& cam, const RowsX3<double>& vertices, const face_list& faces, view_projection& out) {
-  const index_t V = vertices.rows(), F = faces.rows();
-  const Mat34<double> P = cam.projection().template cast<double>();
-  out.pixel.resize(static_cast<std::size_t>(V));
-  for (index_t v = 0; v < V; ++v) {
-    const Vec3<double> X = vertices.row(v).transpose();
-    out.pixel[static_cast<std::size_t>(v)] =
-        P.row(2).head<3>().dot(X) + P(2, 3) > 0
-            ? Vec2<double>(cam.project(X.template cast<typename C::scalar_type>()).template cast<double>())
-            : Vec2<double>::Constant(std::numeric_limits<double>::quiet_NaN());
-  }
-  const Vec3<double> centre = cam.position().template cast<double>();
-  out.front.resize(static_cast<std::size_t>(F));
-  out.mask = gray_image(static_cast<index_t>(cam.image_size().x()), static_cast<index_t>(cam.image_size().y()));
-  for (index_t f = 0; f < F; ++f) {
-    const Vec3<double> a = vertices.row(faces(f, 0)).transpose(), b = vertices.row(faces(f, 1)).transpose(),
-                       c = vertices.row(faces(f, 2)).transpose();
-    const bool front = (b - a).cross(c - a).dot(centre - a) > 0;
-    out.front[static_cast<std::size_t>(f)] = front;
-    if (front)
-      render::for_each_covered_pixel(out.pixel[static_cast<std::size_t>(faces(f, 0))], out.pixel[static_cast<std::size_t>(faces(f, 1))],
-                                     out.pixel[static_cast<std::size_t>(faces(f, 2))], out.mask.width(), out.mask.height(),
-                                     [&](index_t x, index_t y, double, double, double) { out.mask(x, y) = 255; });
-  }
-}
-
-}  // namespace detail::silhouette
-
-/// Renders a closed mesh (vertices V x 3, the model's faces) as a binary mask in `cam`'s image.
-template <class C>
-[[nodiscard]] gray_image render_mask(const C& cam, const RowsX3<double>& vertices, const face_list& faces) {
-  detail::silhouette::view_projection p;
-  detail::silhouette::project_view(cam, vertices, faces, p);
-  return std::move(p.mask);
-}
 
 /// Fits the shape directions `options.shape_basis` to the silhouettes of `frames` (see the file
 /// comment). The model needs faces forming a closed mesh.
@@ -356,15 +249,15 @@ template <RealScalar Real, class C>
     }
     affine.push_back(D::frame_vertices(m, beta0, B, f.theta, f.translation));
   }
-  const auto edges = D::mesh_edges(m.faces);
+  const auto edges = mesh_edges(m.faces);
   RowsX3<double> verts(V, 3);
   const auto vertices_at = [&](std::size_t fi, const VecX<double>& z) {
     Eigen::Map<VecX<double>>(verts.data(), 3 * V) = affine[fi].base + affine[fi].D * z;
   };
 
-  std::vector<D::outline_point> points;
+  std::vector<outline_point> points;
   std::vector<std::uint8_t> mark(static_cast<std::size_t>(V));
-  D::view_projection proj;
+  view_projection proj;
   // Selects the outline vertices of every view at z (and the IoU of every view when `iou`).
   const auto select = [&](const VecX<double>& z, std::vector<double>* iou) {
     points.clear();
@@ -373,30 +266,9 @@ template <RealScalar Real, class C>
       vertices_at(fi, z);
       for (std::size_t vi = 0; vi < frames[fi].views.size(); ++vi) {
         const auto& view = frames[fi].views[vi];
-        D::project_view(*view.camera, verts, m.faces, proj);
-        const gray_image& rendered = proj.mask;
-        if (iou) iou->push_back(mask_iou(rendered, *view.mask));
-        std::optional<render::float_image> rendered_sdf;  // only when a local sample is not exact
-        std::fill(mark.begin(), mark.end(), std::uint8_t{0});
-        for (const auto& e : edges)
-          if (proj.front[static_cast<std::size_t>(e.f0)] != proj.front[static_cast<std::size_t>(e.f1)])
-            mark[static_cast<std::size_t>(e.a)] = mark[static_cast<std::size_t>(e.b)] = 1;
-        for (index_t v = 0; v < V; ++v) {
-          if (!mark[static_cast<std::size_t>(v)]) continue;
-          const Vec2<double>& q = proj.pixel[static_cast<std::size_t>(v)];
-          if (!q.allFinite() || q.x() < 0 || q.y() < 0 || q.x() > double(rendered.width() - 1) ||
-              q.y() > double(rendered.height() - 1))
-            continue;
-          if (!D::near_outline(rendered, q, o.outline_band)) continue;
-          // The rendered mask's own signed distance at the vertex: the outline is within the band,
-          // so a window a few pixels wide gives the transform's exact value.
-          double model_sdf = render::sample_signed_distance_near(rendered, q.x(), q.y(), static_cast<index_t>(std::ceil(o.outline_band)) + 3);
-          if (!std::isfinite(model_sdf)) {
-            if (!rendered_sdf) rendered_sdf = render::signed_distance(rendered);
-            model_sdf = rendered_sdf->sample(q.x(), q.y());
-          }
-          points.push_back({static_cast<index_t>(fi), static_cast<index_t>(vi), v, model_sdf});
-        }
+        select_outline(*view.camera, verts, m.faces, edges, o.outline_band, static_cast<index_t>(fi), static_cast<index_t>(vi),
+                          proj, mark, points);
+        if (iou) iou->push_back(mask_iou(proj.mask, *view.mask));
       }
     }
   };
@@ -404,7 +276,7 @@ template <RealScalar Real, class C>
   optim::lm_workspace lws;
   VecX<double> z = res.z;
   bool converged = false;
-  std::vector<D::outline_point> previous;
+  std::vector<outline_point> previous;
   for (int it = 0; it < o.outer_iterations; ++it) {
     select(z, nullptr);
     ++res.selections;

@@ -195,6 +195,21 @@ class ik_solver {
   /// Parameters whose value is defined modulo a full turn (see the constructor).
   [[nodiscard]] const std::vector<index_t>& periodic_parameters() const noexcept { return periodic_; }
 
+  /// A copy whose coordinate task on coordinate `c` aims at `target` instead: a target that
+  /// changes from frame to frame (a coordinate measured by other means, such as the pipeline's
+  /// pelvis tilt from silhouettes) without rebuilding the tasks. An mbk::invalid_argument when no
+  /// task acts on c.
+  [[nodiscard]] ik_solver with_coordinate_target(index_t c, double target) const {
+    MBK_EXPECTS(std::isfinite(target), "coordinate task target", target, "expected a finite value");
+    ik_solver out = *this;
+    for (auto& t : out.coordinates_)
+      if (t.coordinate == c) {
+        t.target = target;
+        return out;
+      }
+    throw_invalid_argument("coordinate task", c, "expected a coordinate with a task (weight > 0, not locked)");
+  }
+
   /// Full coordinates from the parameters: locked ones at their default, free ones from p,
   /// dependent ones from their couplers.
   void coordinates_from_parameters(const VecX<double>& p, VecX<double>& q) const {
