@@ -4,14 +4,21 @@
 // of the same masks bounds the fitted volume from above.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
+#include <span>
 #include <vector>
+
+#include <Eigen/Geometry>
 
 #include "mbk/body/fit.hpp"
 #include "mbk/body/forward.hpp"
 #include "mbk/body/procedural_body.hpp"
 #include "mbk/body/silhouette_fit.hpp"
+#include "mbk/body/silhouette_outline.hpp"
+#include "mbk/camera/rodrigues.hpp"
 #include "mbk/mesh/mass_properties.hpp"
 #include "mbk/render/visual_hull.hpp"
 #include "mbk/synth/camera_rig.hpp"
@@ -217,4 +224,89 @@ TEST_CASE("silhouette fitting reports a body out of every view and rejects masks
   frames[0].views[0].mask = &small;
   CHECK_THROWS_AS(fit_silhouettes(procedural(), std::span<const silhouette_frame<mbk::Camera>>(frames), o),
                   mbk::invalid_argument);
+}
+
+namespace {
+
+// The scene's pose with the pelvis (the root joint) turned by `deg` about the world's x axis (the
+// body's lateral axis: it faces +y) and the root's children turned back, so that only what the
+// pelvis carries moves: the direction the pipeline's pelvis stage measures.
+body_parameters<double> pelvis_tilted(const scene& s, double deg) {
+  const auto& m = procedural();
+  body_parameters<double> p = s.params;
+  const mbk::Mat3<double> G0 = mbk::rodrigues_to_matrix(mbk::Vec3<double>(p.theta.segment<3>(0)));
+  const mbk::Mat3<double> G1 = Eigen::AngleAxisd(deg * M_PI / 180, mbk::Vec3<double>::UnitX()).toRotationMatrix() * G0;
+  p.theta.segment<3>(0) = mbk::matrix_to_rodrigues(G1);
+  for (index_t k = 1; k < m.joints(); ++k)
+    if (m.parents[static_cast<std::size_t>(k)] == 0) {
+      const mbk::Mat3<double> R = mbk::rodrigues_to_matrix(mbk::Vec3<double>(p.theta.segment<3>(3 * k)));
+      p.theta.segment<3>(3 * k) = mbk::matrix_to_rodrigues(mbk::Mat3<double>(G1.transpose() * G0 * R));
+    }
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("outline distances vanish on a mesh's own masks, and their minimum over a pelvis tilt is the masks' tilt",
+          "[body][silhouette][outline]") {
+  const auto seed = GENERATE(take(3, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  const double truth = std::uniform_real_distribution<double>(-6, 6)(rng);
+  CAPTURE(truth);
+  const auto s = make_scene({1.75, 0.0, 0.0}, rng);
+  const auto& m = procedural();
+  body_workspace<double> ws(m);
+  mbk::RowsX3<double> v(m.vertices(), 3);
+  const auto pose = [&](double deg) { forward(m, pelvis_tilted(s, deg), ws, v); };
+  pose(truth);
+  std::vector<gray_image> masks;
+  std::vector<mbk::render::float_image> sdf;
+  for (std::size_t c = 0; c < rig().size(); ++c) {
+    masks.push_back(render_mask(rig()[c], v, m.faces));
+    sdf.push_back(mbk::render::signed_distance(masks.back()));
+  }
+  std::vector<outline_view<mbk::Camera>> views;
+  for (std::size_t c = 0; c < rig().size(); ++c) views.push_back({&rig()[c], &sdf[c]});
+  const std::span<const outline_view<mbk::Camera>> view_span(views);
+  const auto edges = mesh_edges(m.faces);
+  view_projection proj;
+  std::vector<std::uint8_t> mark;
+  std::vector<outline_point> points;
+  const auto select_at = [&](double deg) {
+    points.clear();
+    pose(deg);
+    for (std::size_t c = 0; c < rig().size(); ++c)
+      select_outline(rig()[c], v, m.faces, edges, 1.5, 0, static_cast<index_t>(c), proj, mark, points);
+  };
+  // At the masks' own pose every distance is the rendered mask's own: zero.
+  select_at(truth);
+  REQUIRE(points.size() > 200);
+  std::vector<double> e;
+  outline_distances(points, v, view_span, e);
+  double worst = 0;
+  for (const double x : e) worst = std::max(worst, std::abs(x));
+  CHECK(worst < 1e-4);
+  // From the untilted pose, as the pipeline searches: outline selected there, a 1 deg grid,
+  // re-selected at its best, a 0.25 deg grid around it. With and without the per-view centring.
+  for (const bool centre : {false, true}) {
+    CAPTURE(centre);
+    outline_cost_workspace cw;
+    const auto best_on = [&](double lo, double hi, double step) {
+      double best = lo, best_cost = INFINITY;
+      for (double d = lo; d <= hi + 1e-9; d += step) {
+        pose(d);
+        const double c = mean_outline_cost(points, v, view_span, robust_loss::huber, 4.0, centre, cw);
+        if (c < best_cost) best_cost = c, best = d;
+      }
+      return best;
+    };
+    select_at(0.0);
+    const double coarse = best_on(-9, 9, 1.0);
+    select_at(coarse);
+    const double fine = best_on(coarse - 1.5, coarse + 1.5, 0.25);
+    CHECK(std::abs(fine - truth) <= 0.5);
+  }
+  outline_cost_workspace empty_ws;
+  CHECK(std::isnan(mean_outline_cost({}, v, view_span, robust_loss::huber, 4.0, true, empty_ws)));
 }

@@ -100,6 +100,33 @@ TEST_CASE("mbk pipeline recovers knee and hip angles of a synthetic squat-lift w
   fs::remove_all(dir);
 }
 
+TEST_CASE("with masks, the pelvis stage lowers the hip flexion error of a forward lean", "[cli][pipeline][silhouettes][pelvis]") {
+  // 2 s of the lean (60 frames, 2 px, seed 1): the keypoints leave the pelvis tilt to the IK
+  // priors, whose split of the trunk's flexion the hip angles inherit; the silhouettes measure it.
+  // Measured when written: mean hip flexion RMSE 2.49 deg without the stage, 2.18 with it (the 6 s
+  // captures of the accuracy study: 2.39 -> 1.19 on seed 1, 1.65 -> 1.12 on seed 2).
+  const fs::path dir = mbk::test::temp_dir("pipeline_pelvis");
+  const fs::path trial = dir / "lean";
+  auto r = mbk::test::run_cli({"synth", "--out", trial.string(), "--task", "lean", "--duration", "2", "--seed", "1"});
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto hips = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args{"pipeline", trial.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto run = mbk::test::run_cli(args);
+    INFO(run.err);
+    REQUIRE(run.status == 0);
+    const auto acc = nlohmann::json::parse(mbk::io::read_file(trial / "accuracy.json"))["joint_angle_rmse_deg"];
+    return 0.5 * (acc["hip_flexion_r"].get<double>() + acc["hip_flexion_l"].get<double>());
+  };
+  mbk::io::write_file_atomically(dir / "off.toml", "[kinematics]\npelvis_from_silhouettes = false\n");
+  const double without = hips({"--config", (dir / "off.toml").string()});
+  const double with = hips({});
+  CAPTURE(without, with);
+  CHECK(with < 0.95 * without);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("with masks, mbk pipeline fits the body's girth to the silhouettes: weight within 4 %, hull above the body",
           "[cli][pipeline][silhouettes]") {
   // 1 s of a squat (30 frames, masks of the subject's body surface): the weight comes from the
@@ -121,6 +148,9 @@ TEST_CASE("with masks, mbk pipeline fits the body's girth to the silhouettes: we
   CHECK(anthro["silhouette_fit"]["frames"].size() >= 1);
   CHECK(anthro["silhouette_fit"]["hull_to_body_volume_ratio"].get<double>() > 1.0);
   CHECK(std::abs(acc["weight_error_percent"].get<double>()) < 4.0);
+  // The pelvis stage measured the tilt on the silhouettes of every 3rd frame (10 of 30).
+  CHECK(r.err.find("pelvis: tilt from the silhouettes of") != std::string::npos);
+  CHECK(r.err.find("of 10 frames (every 3)") != std::string::npos);
   // Without silhouettes (config): the prior, said so.
   mbk::io::write_file_atomically(dir / "prior.toml", "[anthropometry]\nsilhouettes = false\n");
   r = mbk::test::run_cli({"pipeline", trial.string(), "--config", (dir / "prior.toml").string()});
@@ -128,6 +158,7 @@ TEST_CASE("with masks, mbk pipeline fits the body's girth to the silhouettes: we
   const auto prior = nlohmann::json::parse(mbk::io::read_file(trial / "anthropometry.json"));
   CHECK(prior["weight_source"].get<std::string>().find("population prior") != std::string::npos);
   CHECK(prior["silhouette_fit"]["skipped"].get<std::string>().find("silhouettes = false") != std::string::npos);
+  CHECK(r.err.find("pelvis: skipped (no silhouette fit") != std::string::npos);
   // A corrupt mask of a fitted frame (every frame of cam02): exit 1 naming a file of cam02.
   for (const auto& e : fs::directory_iterator(trial / "masks/cam02")) mbk::io::write_file_atomically(e.path(), "not a png");
   r = mbk::test::run_cli({"pipeline", trial.string()});

@@ -451,3 +451,35 @@ TEST_CASE("marker sets attach to models, Pose2Sim's BODY_25B set on its model", 
   CHECK_THROWS_WITH(io::parse_marker_set("<MarkerSet><objects><Marker name=\"X\"><socket_parent_frame>/bodyset/wing</socket_parent_frame></Marker></objects></MarkerSet>", "ms.xml", bare),
                     Catch::Contains("wing"));
 }
+
+TEST_CASE("with_coordinate_target: a copy whose task aims elsewhere, the original unchanged, no task rejected", "[ik]") {
+  // A heavy task on one coordinate: solving the retargeted copy puts the coordinate at the new
+  // target while the markers fit the rest; the original still aims at its own.
+  const auto seed = GENERATE(take(10, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  const auto info = mbk::test::random_model(rng, 2 + static_cast<int>(seed % 4), 3);
+  const model m(info.def);
+  REQUIRE(m.num_coordinates() >= 2);
+  const auto& held = m.coordinates()[0];
+  auto tasks = all_markers_task_set(m);
+  tasks.coordinates.push_back({held.name, 1e6, 0.0});
+  const ik_solver s(m, tasks, marker_names(m));
+  const double target = mbk::test::uniform(rng, -0.5, 0.5);
+  const auto moved = s.with_coordinate_target(0, target);
+  REQUIRE(moved.coordinate_terms().size() == 1);
+  CHECK(moved.coordinate_terms()[0].target == target);
+  CHECK(s.coordinate_terms()[0].target == 0.0);
+  ik_workspace w(moved);
+  ik_options opt;
+  opt.accuracy = 1e-10;
+  VecX<double> q0 = m.default_coordinates();
+  const RowsX3<double> obs = markers_at(m, q0);
+  w.p = moved.parameters_from_coordinates(q0);
+  w.solved_once = true;
+  const auto rep = solve_frame(moved, w, obs, opt);
+  CHECK(rep.status != ik_status::failed);
+  CHECK(std::abs(w.q[0] - target) < 1e-3);
+  CHECK_THROWS_AS(s.with_coordinate_target(1, 0.1), mbk::invalid_argument);
+  CHECK_THROWS_AS(s.with_coordinate_target(0, std::nan("")), mbk::invalid_argument);
+}
