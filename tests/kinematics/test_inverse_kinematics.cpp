@@ -458,7 +458,9 @@ TEST_CASE("with_coordinate_target: a copy whose task aims elsewhere, the origina
   const auto seed = GENERATE(take(10, random(1u, 1000000u)));
   CAPTURE(seed);
   std::mt19937 rng(seed);
-  const auto info = mbk::test::random_model(rng, 2 + static_cast<int>(seed % 4), 3);
+  // Random models until one has two coordinates (one may come out with welded joints only).
+  auto info = mbk::test::random_model(rng, 2 + static_cast<int>(seed % 4), 3);
+  while (info.def.coordinates.size() < 2) info = mbk::test::random_model(rng, 2 + static_cast<int>(seed % 4), 3);
   const model m(info.def);
   REQUIRE(m.num_coordinates() >= 2);
   const auto& held = m.coordinates()[0];
