@@ -326,6 +326,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
       for (const auto& n : masks->notes()) notes.push_back("masks: " + n);
       mbk::pipeline::silhouette_body_options so;
       so.frames = cfg.silhouette_frames;
+      so.fit_sex = cfg.silhouette_fit_sex && cfg.sex == 0;
       so.loss_scale_px = cfg.silhouette_loss_px;
       so.crop_margin_px = cfg.silhouette_crop_margin_px;
       so.visual_hull = cfg.visual_hull;
@@ -340,7 +341,9 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     json j = mbk::io::to_json(anthro);
     std::string source;
     if (fitted) {
-      source = "silhouette fit (procedural body, girth " + mbk::pipeline::fixed(fitted->shape.girth, 3) + " from the masks of " +
+      source = "silhouette fit (procedural body, girth " + mbk::pipeline::fixed(fitted->shape.girth, 3) +
+               (cfg.silhouette_fit_sex && cfg.sex == 0 ? ", sex " + mbk::pipeline::fixed(fitted->shape.sex, 2) : std::string()) +
+               " from the masks of " +
                std::to_string(fitted->frames.size()) + " frames, " + weight_model + ")";
       j["silhouette_fit"] = mbk::pipeline::silhouette_json(*fitted);
     } else {

@@ -51,6 +51,8 @@ struct silhouette_body_options {
   bool visual_hull = true;      ///< compute the visual-hull check
   double hull_cell_m = 0.02;    ///< coarse voxel of the hull (m)
   int hull_refinements = 2;     ///< splits of the mixed voxels (cell / 4 with 2)
+  bool fit_sex = false;         ///< fit the sex parameter with the girth (when it is not known)
+  int sex_passes = 3;           ///< re-linearisations of the bilinear (girth, sex) family
 };
 
 struct silhouette_frame_report {
@@ -182,17 +184,28 @@ namespace detail::silhouette_body {
     frames.push_back(std::move(f));
   }
   body::silhouette_fit_options so;
-  so.initial_beta = fo.initial_beta;
-  so.shape_basis = MatX<double>(4, 1);
-  so.shape_basis << 0, stature, 0, stature * sex;  // d beta / d girth (body/procedural_body.hpp)
   so.loss_scale = o.loss_scale_px;
-  res.fit = body::fit_silhouettes(model, std::span<const body::silhouette_frame<Camera>>(frames), so);
-  if (res.fit.status == body::silhouette_fit_status::no_outline || res.fit.status == body::silhouette_fit_status::solve_failed) {
-    why = std::string("the silhouette fit failed (") +
-          (res.fit.status == body::silhouette_fit_status::no_outline ? "no outline in view" : "solve failed") + ")";
-    return std::nullopt;
+  // The girth, and the sex when it is not given: beta is bilinear in (g, s) (body/procedural_body.hpp:
+  // beta = (H - H_ref, H g, H s, H g s)), so the directions d beta / d g = H (0, 1, 0, s) and
+  // d beta / d s = H (0, 0, 1, g) are re-linearised at each pass's result.
+  res.shape = {stature, 0.0, sex};
+  const int passes = o.fit_sex ? o.sex_passes : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    const double g = res.shape.girth, x = res.shape.sex;
+    so.initial_beta = body::procedural_beta(res.shape);
+    so.shape_basis = MatX<double>::Zero(4, o.fit_sex ? 2 : 1);
+    so.shape_basis.col(0) << 0, stature, 0, stature * x;
+    if (o.fit_sex) so.shape_basis.col(1) << 0, 0, stature, stature * g;
+    res.fit = body::fit_silhouettes(model, std::span<const body::silhouette_frame<Camera>>(frames), so);
+    if (res.fit.status == body::silhouette_fit_status::no_outline || res.fit.status == body::silhouette_fit_status::solve_failed) {
+      why = std::string("the silhouette fit failed (") +
+            (res.fit.status == body::silhouette_fit_status::no_outline ? "no outline in view" : "solve failed") + ")";
+      return std::nullopt;
+    }
+    res.shape.girth = g + res.fit.z[0];
+    if (o.fit_sex) res.shape.sex = std::clamp(x + res.fit.z[1], -1.0, 1.0);
   }
-  res.shape = {stature, res.fit.z[0], sex};
+  res.fit.beta = body::procedural_beta(res.shape);  // the family's own beta (the fit's is its linearisation)
   // 4. Measurements of the fitted shape (rest pose).
   res.measurements = pm.measure_shape(res.shape);
 
@@ -247,6 +260,7 @@ namespace detail::silhouette_body {
 [[nodiscard]] inline nlohmann::json silhouette_json(const silhouette_body_result& r) {
   nlohmann::json j;
   j["girth"] = r.shape.girth;
+  j["sex"] = r.shape.sex;
   j["status"] = to_string(r.fit.status);
   j["outline_rms_px"] = r.fit.rms_outline_px;
   j["outline_points"] = r.fit.outline_points;

@@ -64,6 +64,7 @@ struct config {
   // [anthropometry]
   bool silhouettes = true;          ///< fit the body's girth to masks/ when the project has them
   int silhouette_frames = 4;        ///< frames whose silhouettes are fitted
+  bool silhouette_fit_sex = true;   ///< fit the body's sex parameter too when [subject] sex = 0
   double silhouette_loss_px = 4;    ///< Huber scale of the outline distance
   int silhouette_crop_margin_px = 24;
   bool visual_hull = true;          ///< the visual-hull volume check
@@ -219,10 +220,11 @@ inline void only_keys(const std::string& file, const toml::table& t, const std::
       read_number(file, *t, section, "pelvis_frame_step", c.pelvis_frame_step, 1, 1000);
       read_number(file, *t, section, "pelvis_search_deg", c.pelvis_search_deg, 1, 30);
     } else if (section == "anthropometry") {
-      only_keys(file, *t, section, {"silhouettes", "frames", "loss_scale_px", "crop_margin_px", "visual_hull", "hull_cell_m",
+      only_keys(file, *t, section, {"silhouettes", "frames", "fit_sex", "loss_scale_px", "crop_margin_px", "visual_hull", "hull_cell_m",
                                     "hull_refinements"});
       read_bool(file, *t, section, "silhouettes", c.silhouettes);
       read_number(file, *t, section, "frames", c.silhouette_frames, 1, 64);
+      read_bool(file, *t, section, "fit_sex", c.silhouette_fit_sex);
       read_number(file, *t, section, "loss_scale_px", c.silhouette_loss_px, 0.1, 100);
       read_number(file, *t, section, "crop_margin_px", c.silhouette_crop_margin_px, 2, 1000);
       read_bool(file, *t, section, "visual_hull", c.visual_hull);
@@ -325,6 +327,8 @@ pelvis_search_deg = 8         # offsets searched around the priors' tilt (+- deg
 # report says so.
 silhouettes = true            # false: always the population prior
 frames = 4                    # frames fitted, spread over the trial (every keypoint triangulated)
+fit_sex = true                # with [subject] sex = 0 (unknown), fit the body's sex parameter
+                              # with the girth (the proportions of hips, shoulders and buttocks)
 loss_scale_px = 4             # Huber scale of the outline distance (pixels)
 crop_margin_px = 24           # each view is fitted in its mask's bounding box plus this margin
 visual_hull = true            # independent check: visual-hull volume of the masks per frame

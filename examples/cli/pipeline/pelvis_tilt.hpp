@@ -18,8 +18,12 @@
 // vertices the pelvis joint influences count (the rest barely moves along the profile and would
 // only add the model's mismatch elsewhere), and each view's distances are taken relative to
 // their median (a body a little too wide, or a dilated mask, would otherwise be absorbed by the
-// tilt: with the synthetic captures' noise-free keypoints the search's offset still came out
-// ~1 deg off the truth, which is the model's mismatch left). The search: a grid of
+// tilt). Only views whose line of sight to the pelvis lies within `max_view_angle_deg` of the
+// pelvis's lateral axis are used: the tilt turns the outline in their image plane, while a
+// frontal view sees it edge-on (in the method's rig: the two lateral cameras; the same accuracy
+// as all four at half the cost). The body's shape matters: a pelvis of the wrong sex's
+// proportions biased the tilt by up to 3 deg on noise-free captures, which is why the
+// anthropometry stage fits the sex parameter with the girth when it is not given. The search: a grid of
 // 2 deg steps over +-search_deg, a parabola through the best grid point and its neighbours, then
 // the outline re-selected there and the same on a 0.5 deg grid around it. d between refined
 // frames is interpolated linearly (held at the ends), and every frame is re-solved with its tilt
@@ -58,8 +62,11 @@ struct pelvis_tilt_options {
   double loss_scale_px = 4;      ///< Huber scale of the outline distance (pixels)
   double outline_band_px = 1.5;  ///< contour vertices within this of the rendered outline count
   int crop_margin_px = 24;       ///< margin of each view's crop around its mask
-  int min_views = 2;             ///< cameras with a mask a refined frame needs
+  int min_views = 1;             ///< views (with a mask, within max_view_angle_deg) a refined frame needs
   bool centre_views = true;      ///< each view's outline distances relative to their median
+  /// Views used: those whose line of sight to the pelvis is within this of the pelvis's lateral
+  /// axis (the tilt turns the outline in their image plane; a frontal view sees it edge-on).
+  double max_view_angle_deg = 45;
 };
 
 struct pelvis_tilt_result {
@@ -119,6 +126,7 @@ template <class F>
   kinematics::kinematics_workspace<double> kws(km);
   const double unit = metres_per_length_unit(markers.units());
   const double deg = std::numbers::pi / 180.0;
+  MBK_EXPECTS(km.find_body("pelvis").has_value(), "kinematic model", "pelvis", "expected a pelvis body");
 
   // The coordinates with the tilt held at q_f's + d, from q_f.
   const auto solve_held = [&](index_t f, double d_deg) -> bool {
@@ -169,8 +177,15 @@ template <class F>
     res.offset_deg.push_back(std::numeric_limits<double>::quiet_NaN());
     if (!q.row(f).allFinite()) continue;
     std::vector<render::cropped_view<Camera>> crops;
+    kinematics::forward_kinematics(km, kws, VecX<double>(q.row(f).transpose()));
+    const auto& pelvis_pose = kws.body_pose[static_cast<std::size_t>(*km.find_body("pelvis"))];
+    const Vec3<double> lateral = W * pelvis_pose.R.col(2), centre = W * pelvis_pose.p;
+    const auto sees_tilt = [&](index_t c) {
+      const Vec3<double> sight = (centre - cams[static_cast<std::size_t>(c)].position()).normalized();
+      return std::abs(sight.dot(lateral)) >= std::cos(o.max_view_angle_deg * deg) - 1e-12;
+    };
     for (index_t c = 0; c < masks.cameras(); ++c)
-      if (masks.has(c, first_frame + f))
+      if (masks.has(c, first_frame + f) && sees_tilt(c))
         if (auto v = render::crop_to_mask(cams[static_cast<std::size_t>(c)], masks.read(c, first_frame + f), o.crop_margin_px))
           crops.push_back(std::move(*v));
     if (static_cast<int>(crops.size()) < o.min_views) continue;
