@@ -148,6 +148,11 @@ TEST_CASE("with masks, mbk pipeline fits the body's girth to the silhouettes: we
   CHECK(anthro["silhouette_fit"]["frames"].size() >= 1);
   CHECK(anthro["silhouette_fit"]["hull_to_body_volume_ratio"].get<double>() > 1.0);
   CHECK(std::abs(acc["weight_error_percent"].get<double>()) < 4.0);
+  // The synthetic subject is a man (sex +1); with [subject] sex = 0 the silhouettes give the sex
+  // (0.65-0.88 on the accuracy study's 6 s captures), and the model is scaled again for it.
+  CAPTURE(anthro["silhouette_fit"]["sex"].get<double>());
+  CHECK(anthro["silhouette_fit"]["sex"].get<double>() > 0.3);
+  CHECK(r.err.find("rescaling: sex ") != std::string::npos);
   // The pelvis stage measured the tilt on the silhouettes of every 3rd frame (10 of 30).
   CHECK(r.err.find("pelvis: tilt from the silhouettes of") != std::string::npos);
   CHECK(r.err.find("of 10 frames (every 3)") != std::string::npos);

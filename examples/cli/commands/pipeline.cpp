@@ -260,22 +260,23 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     return std::to_string(models.size()) + " augmenter(s): " + std::to_string(augmented.size()) +
            " markers added (stature " + mbk::pipeline::fixed(h, 3) + " m, mass " + mbk::pipeline::fixed(kg, 1) + " kg)";
   });
-  log.run("scaling", [&] {
-    if (!(height > 0)) height = estimate_height(filtered);
-    if (!(height > 1.0 && height < 2.5)) throw mbk::parse_error(project.string(), 0, "subject.height_m",
-                                                               "could not estimate the stature from the keypoints; set it in the config");
+  // The subject's sex as the model stages use it: the configured value, replaced by the one the
+  // silhouettes give when the anthropometry stage fits it (then the model is scaled again).
+  double sex = cfg.sex;
+  // The scaled model (the scaling stage; `imply_stature`: the stature from the scaled segments).
+  const auto scale_model = [&](bool imply_stature) {
     if (!cfg.scale) {
-      model.emplace(mbk::kinematics::builtin_full_body_model({height, cfg.sex}));
+      model.emplace(mbk::kinematics::builtin_full_body_model({height, sex}));
       return "skipped (scaling.enabled = false): built-in model at the stature " + mbk::pipeline::fixed(height, 3) + " m";
     }
-    auto scaled = mbk::pipeline::scale_builtin_to_upright_frames(filtered, {height, cfg.sex}, cfg.static_fraction);
-    if (!(cfg.height_m > 0)) {
+    auto scaled = mbk::pipeline::scale_builtin_to_upright_frames(filtered, {height, sex}, cfg.static_fraction);
+    if (imply_stature) {
       // The head-to-floor estimate only seeds the generic model; the stature is what the scaled
       // segments imply, refined once (the generic proportions of the unmeasured dimensions
       // follow the stature they are built at).
       for (int pass = 0; pass < 2; ++pass) {
-        height = mbk::pipeline::implied_stature(scaled, height, cfg.sex);
-        scaled = mbk::pipeline::scale_builtin_to_upright_frames(filtered, {height, cfg.sex}, cfg.static_fraction);
+        height = mbk::pipeline::implied_stature(scaled, height, sex);
+        scaled = mbk::pipeline::scale_builtin_to_upright_frames(filtered, {height, sex}, cfg.static_fraction);
       }
     }
     model.emplace(std::move(scaled.model));
@@ -294,8 +295,14 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
                                                          mbk::pipeline::fixed(scaled.factors[std::size_t(*i)].x(), 3);
     return "built-in model at " + mbk::pipeline::fixed(height, 3) + " m scaled to the " +
            std::to_string(scaled.static_frames.size()) + " most upright frames (" + factors + ")" + placed;
+  };
+  log.run("scaling", [&] {
+    if (!(height > 0)) height = estimate_height(filtered);
+    if (!(height > 1.0 && height < 2.5)) throw mbk::parse_error(project.string(), 0, "subject.height_m",
+                                                               "could not estimate the stature from the keypoints; set it in the config");
+    return scale_model(!(cfg.height_m > 0));
   });
-  log.run("IK", [&] {
+  const auto solve_ik = [&] {
     const mbk::kinematics::ik_solver solver(*model, ik_tasks(*model, cfg, augmented), filtered.marker_names());
     mbk::kinematics::ik_options io;
     io.accuracy = cfg.ik_accuracy;
@@ -315,9 +322,11 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
       }
     return std::to_string(traj.reports.size()) + " frames, mean marker RMS error " +
            mbk::pipeline::fixed(n ? 1000 * rms / double(n) : NAN, 1) + " mm";
-  });
+  };
+  log.run("IK", solve_ik);
   const mbk::anthropometry::procedural_measurer pm;
   std::optional<mbk::pipeline::silhouette_body_result> fitted;
+  const bool sex_fitted = cfg.silhouette_fit_sex && cfg.sex == 0;  // when the silhouettes are fitted
   std::optional<mbk::io::mask_trial> masks;
   log.run("anthropometry", [&] {
     std::string why = "the project has no masks/ folder";
@@ -326,7 +335,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
       for (const auto& n : masks->notes()) notes.push_back("masks: " + n);
       mbk::pipeline::silhouette_body_options so;
       so.frames = cfg.silhouette_frames;
-      so.fit_sex = cfg.silhouette_fit_sex && cfg.sex == 0;
+      so.fit_sex = sex_fitted;
       so.loss_scale_px = cfg.silhouette_loss_px;
       so.crop_margin_px = cfg.silhouette_crop_margin_px;
       so.visual_hull = cfg.visual_hull;
@@ -342,7 +351,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     std::string source;
     if (fitted) {
       source = "silhouette fit (procedural body, girth " + mbk::pipeline::fixed(fitted->shape.girth, 3) +
-               (cfg.silhouette_fit_sex && cfg.sex == 0 ? ", sex " + mbk::pipeline::fixed(fitted->shape.sex, 2) : std::string()) +
+               (sex_fitted ? ", sex " + mbk::pipeline::fixed(fitted->shape.sex, 2) : std::string()) +
                " from the masks of " +
                std::to_string(fitted->frames.size()) + " frames, " + weight_model + ")";
       j["silhouette_fit"] = mbk::pipeline::silhouette_json(*fitted);
@@ -361,6 +370,14 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
       check = "; visual hull / fitted body volume " + mbk::pipeline::fixed(j["silhouette_fit"]["hull_to_body_volume_ratio"].get<double>(), 3);
     return "height " + mbk::pipeline::fixed(height, 3) + " m, weight " + mbk::pipeline::fixed(mass, 1) + " kg (" +
            j["weight_source"].get<std::string>() + ")" + check;
+  });
+  log.run("rescaling", [&] {
+    if (!fitted || !sex_fitted) return std::string("skipped (the sex was given, or no silhouette fit)");
+    sex = fitted->shape.sex;
+    // The stature stays the one the anthropometry measured at; the segments' generic proportions
+    // (the dimensions the keypoints do not measure) follow the fitted sex.
+    const std::string scaled = scale_model(false);
+    return "sex " + mbk::pipeline::fixed(sex, 2) + " from the silhouettes: " + scaled + "; IK: " + solve_ik();
   });
   log.run("pelvis", [&] {
     if (!cfg.pelvis_from_silhouettes) return std::string("skipped (kinematics.pelvis_from_silhouettes = false)");
@@ -394,7 +411,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
   std::optional<mbk::pipeline::kinetics_result> loads;
   log.run("kinetics", [&] {
     if (!cfg.kinetics) return std::string("skipped (kinetics.enabled = false)");
-    loads = mbk::pipeline::run_kinetics(*model, {height, cfg.sex}, mass, motion, cfg);
+    loads = mbk::pipeline::run_kinetics(*model, {height, sex}, mass, motion, cfg);
     mbk::io::storage_header h;
     h.name = "Inverse Dynamics";
     h.notes = {"mbk pipeline: generalised forces of the IK motion (N m, N), built-in model with de Leva segments, "
