@@ -385,6 +385,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     mbk::pipeline::pelvis_tilt_options po;
     po.frame_step = cfg.pelvis_frame_step;
     po.search_deg = cfg.pelvis_search_deg;
+    po.frame_rate = cfg.frame_rate;
     po.loss_scale_px = cfg.silhouette_loss_px;
     po.crop_margin_px = cfg.silhouette_crop_margin_px;
     const auto r = mbk::pipeline::resolve_pelvis_tilt(*model, ik_tasks(*model, cfg, augmented), filtered, ik_motion.coordinates,
@@ -406,7 +407,8 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
       }
     return "tilt from the silhouettes of " + std::to_string(r.measured) + " of " + std::to_string(r.frames.size()) +
            " frames (every " + std::to_string(po.frame_step) + "), offset from IK's " + mbk::pipeline::fixed(mean / double(r.measured), 2) +
-           " deg on average (" + mbk::pipeline::fixed(lo, 2) + " .. " + mbk::pipeline::fixed(hi, 2) + ")";
+           " deg on average (" + mbk::pipeline::fixed(lo, 2) + " .. " + mbk::pipeline::fixed(hi, 2) + ")" +
+           (std::isfinite(r.tilt_cutoff_hz) ? ", smoothed at " + mbk::pipeline::fixed(r.tilt_cutoff_hz, 2) + " Hz" : std::string());
   });
   std::optional<mbk::pipeline::kinetics_result> loads;
   log.run("kinetics", [&] {

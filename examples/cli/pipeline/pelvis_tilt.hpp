@@ -25,9 +25,11 @@
 // proportions biased the tilt by up to 3 deg on noise-free captures, which is why the
 // anthropometry stage fits the sex parameter with the girth when it is not given. The search: a grid of
 // 2 deg steps over +-search_deg, a parabola through the best grid point and its neighbours, then
-// the outline re-selected there and the same on a 0.5 deg grid around it. d between refined
-// frames is interpolated linearly (held at the ends), and every frame is re-solved with its tilt
-// held at q_IK + d. A frame whose best offset lies on the search's edge, or whose masks are
+// the outline re-selected there and the same on a 0.5 deg grid around it. The measured tilt of
+// the refined frames (q_IK + d) is low-passed at its own least-risk cut-off (Stein's risk of the
+// residual analysis, filter/residual_analysis.hpp, at the refined frames' rate: the
+// measurement's noise has nothing to do with the keypoints'), interpolated linearly to every
+// frame (held at the ends), and every frame is re-solved with its tilt held there. A frame whose best offset lies on the search's edge, or whose masks are
 // missing, is left to the interpolation.
 
 #include <algorithm>
@@ -49,6 +51,9 @@
 #include "mbk/core/marker_trajectory.hpp"
 #include "mbk/io/mask_trial.hpp"
 #include "mbk/kinematics/forward_kinematics.hpp"
+#include "mbk/filter/butterworth.hpp"
+#include "mbk/filter/filtfilt.hpp"
+#include "mbk/filter/residual_analysis.hpp"
 #include "mbk/kinematics/inverse_kinematics.hpp"
 #include "mbk/render/distance_transform.hpp"
 #include "mbk/render/mask_crop.hpp"
@@ -67,6 +72,8 @@ struct pelvis_tilt_options {
   /// Views used: those whose line of sight to the pelvis is within this of the pelvis's lateral
   /// axis (the tilt turns the outline in their image plane; a frontal view sees it edge-on).
   double max_view_angle_deg = 45;
+  double frame_rate = 30;        ///< of the trajectory (Hz)
+  bool smooth_tilt = true;       ///< low-pass the measured tilt at its least-risk cut-off
 };
 
 struct pelvis_tilt_result {
@@ -75,6 +82,7 @@ struct pelvis_tilt_result {
   std::vector<double> offset_deg;     ///< their measured offsets d (NaN: left to the interpolation)
   std::vector<double> applied_deg;    ///< d applied to every frame
   index_t measured = 0;               ///< refined frames with a measured offset
+  double tilt_cutoff_hz = std::numeric_limits<double>::quiet_NaN();  ///< the smoothing's cut-off (NaN: none)
 };
 
 namespace detail::pelvis_tilt {
@@ -111,8 +119,9 @@ template <class F>
                                                      const io::mask_trial& masks, index_t first_frame,
                                                      const pelvis_tilt_options& o) {
   namespace D = detail::pelvis_tilt;
-  MBK_EXPECTS(o.frame_step >= 1 && o.search_deg > 0 && o.pin_weight > 0 && o.loss_scale_px > 0, "pelvis_tilt_options",
-              o.frame_step, "expected frame_step >= 1, search_deg > 0, pin_weight > 0, loss_scale_px > 0");
+  MBK_EXPECTS(o.frame_step >= 1 && o.search_deg > 0 && o.pin_weight > 0 && o.loss_scale_px > 0 && o.frame_rate > 0,
+              "pelvis_tilt_options", o.frame_step,
+              "expected frame_step >= 1, search_deg > 0, pin_weight > 0, loss_scale_px > 0, frame_rate > 0");
   MBK_EXPECTS(q.rows() == markers.frames() && q.cols() == km.num_coordinates(), "IK coordinates", q.rows(),
               "expected one row of the model's coordinates per trajectory frame");
   const auto tilt = km.find_coordinate("pelvis_tilt");
@@ -221,24 +230,40 @@ template <class F>
     }
   }
 
-  // Offsets of every frame: linear between the measured ones, held beyond the first and last.
-  res.applied_deg.assign(static_cast<std::size_t>(frames), 0.0);
-  std::vector<std::pair<index_t, double>> known;
+  // The measured tilt of the refined frames (IK's + d), smoothed at its own least-risk cut-off
+  // (filter/residual_analysis.hpp over the refined frames' rate: the measurement's noise is not
+  // the motion's), then interpolated linearly to every frame (held beyond the first and last).
+  const double rate = o.frame_rate / o.frame_step;
+  MatX<double> measured(static_cast<index_t>(res.frames.size()), 1);
   for (std::size_t i = 0; i < res.frames.size(); ++i)
-    if (std::isfinite(res.offset_deg[i])) known.emplace_back(res.frames[i], res.offset_deg[i]);
+    measured(static_cast<index_t>(i), 0) = q(res.frames[i], *tilt) / deg + res.offset_deg[i];  // NaN when not measured
+  if (o.smooth_tilt && rate > 2.0) {
+    residual_analysis_options ro;
+    ro.min_hz = 0.25;
+    ro.step_hz = 0.25;
+    ro.max_hz = 0.45 * rate;
+    const auto analysis = residual_analysis(measured, rate, ro);
+    if (analysis.found) {
+      res.tilt_cutoff_hz = analysis.least_risk_cutoff_hz;
+      (void)sosfiltfilt_segments_in_place(butter_sos<double>(ro.order / 2, res.tilt_cutoff_hz, filter_band::lowpass, rate), measured);
+    }
+  }
+  std::vector<std::pair<index_t, double>> known;  // (frame, tilt in degrees)
+  for (std::size_t i = 0; i < res.frames.size(); ++i)
+    if (std::isfinite(measured(static_cast<index_t>(i), 0))) known.emplace_back(res.frames[i], measured(static_cast<index_t>(i), 0));
+  res.applied_deg.assign(static_cast<std::size_t>(frames), 0.0);
   if (known.empty()) return res;
   std::size_t k = 0;
   for (index_t f = 0; f < frames; ++f) {
-    while (k + 1 < known.size() && known[k + 1].first <= f) ++k;
-    double d = known[k].second;
-    if (f > known[k].first && k + 1 < known.size()) {
-      const double t = double(f - known[k].first) / double(known[k + 1].first - known[k].first);
-      d = (1 - t) * known[k].second + t * known[k + 1].second;
-    } else if (f < known[k].first) {
-      d = known[k].second;
-    }
-    res.applied_deg[static_cast<std::size_t>(f)] = d;
     if (!q.row(f).allFinite()) continue;
+    while (k + 1 < known.size() && known[k + 1].first <= f) ++k;
+    double t = known[k].second;
+    if (f > known[k].first && k + 1 < known.size()) {
+      const double u = double(f - known[k].first) / double(known[k + 1].first - known[k].first);
+      t = (1 - u) * known[k].second + u * known[k + 1].second;
+    }
+    const double d = t - q(f, *tilt) / deg;
+    res.applied_deg[static_cast<std::size_t>(f)] = d;
     if (solve_held(f, d)) res.coordinates.row(f) = w.q.transpose();
   }
   return res;
