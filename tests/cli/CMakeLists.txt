@@ -16,6 +16,7 @@ mbk_add_catch_test(NAME test_cli
     test_cli_body.cpp
     test_cli_pipeline.cpp
     test_pipeline_outliers.cpp
+    test_pipeline_weights.cpp
     test_cli_report_browser.cpp
   LIBS mbk::io LABELS cli)
 mbk_use_cli(test_cli)

@@ -485,3 +485,46 @@ TEST_CASE("with_coordinate_target: a copy whose task aims elsewhere, the origina
   CHECK_THROWS_AS(s.with_coordinate_target(1, 0.1), mbk::invalid_argument);
   CHECK_THROWS_AS(s.with_coordinate_target(0, std::nan("")), mbk::invalid_argument);
 }
+
+TEST_CASE("Per-frame observation weights: a factor of 0 is the marker left out, factors scale the tasks",
+          "[ik][weights]") {
+  // A corrupted marker (moved 5 cm) with factor 0 leaves the solution of the clean markers; with
+  // every factor multiplied by the same constant nothing changes (the marker term is a weighted
+  // mean); a wrong-sized or negative weight vector is rejected.
+  const auto seed = GENERATE(take(10, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  auto info = mbk::test::random_model(rng, 2 + static_cast<int>(seed % 4), 3);
+  while (info.def.coordinates.empty()) info = mbk::test::random_model(rng, 2 + static_cast<int>(seed % 4), 3);
+  const model m(info.def);
+  REQUIRE(m.num_markers() >= 2);
+  const ik_solver s(m, all_markers_task_set(m), marker_names(m));
+  const VecX<double> q_true = random_configuration(rng, s);
+  RowsX3<double> obs = markers_at(m, q_true);
+  const index_t bad = std::uniform_int_distribution<index_t>(0, m.num_markers() - 1)(rng);
+  obs.row(bad) += RowsX3<double>::Constant(1, 3, 0.05 / std::sqrt(3.0));
+  ik_options opt;
+  opt.accuracy = 1e-12;
+  opt.stillness = 0;
+  const auto solve = [&](const VecX<double>& factors, const RowsX3<double>& o) {
+    ik_workspace w(s);
+    w.p = s.parameters_from_coordinates(q_true);
+    w.solved_once = true;
+    w.observation_weights = factors;
+    (void)solve_frame(s, w, o, opt);
+    return VecX<double>(w.q);
+  };
+  VecX<double> factors = VecX<double>::Ones(m.num_markers());
+  factors[bad] = 0;
+  RowsX3<double> without = obs;
+  without.row(bad).setConstant(std::nan(""));
+  const VecX<double> q0 = solve(factors, obs), q_without = solve(VecX<double>(), without);
+  CHECK((q0 - q_without).cwiseAbs().maxCoeff() < 1e-6);
+  for (index_t k = 0; k < m.num_markers(); ++k) factors[k] = mbk::test::uniform(rng, 0.1, 1);
+  CHECK((solve(factors, obs) - solve(VecX<double>(3.0 * factors), obs)).cwiseAbs().maxCoeff() < 1e-6);
+  ik_workspace w(s);
+  w.observation_weights = VecX<double>::Ones(m.num_markers() + 1);
+  CHECK_THROWS_AS(solve_frame(s, w, obs, opt), mbk::invalid_argument);
+  w.observation_weights = -VecX<double>::Ones(m.num_markers());
+  CHECK_THROWS_AS(solve_frame(s, w, obs, opt), mbk::invalid_argument);
+}

@@ -45,6 +45,7 @@
 #include "pipeline/kinetics.hpp"
 #include "pipeline/report.hpp"
 #include "pipeline/outliers.hpp"
+#include "pipeline/keypoint_weights.hpp"
 #include "pipeline/pelvis_tilt.hpp"
 #include "pipeline/scaling.hpp"
 
@@ -175,6 +176,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
   std::optional<mbk::trial_triangulation<double>> tri;
   mbk::triangulation_statistics stats;
   mbk::MarkerTrajectory markers, filtered;
+  std::optional<mbk::MatXRowMajor<double>> keypoint_weights;  // per-frame IK weights of the keypoints
   std::optional<mbk::kinematics::model> model;
   mbk::Storage motion;
   mbk::kinematics::ik_trajectory ik_motion;  // the IK stage's solution (radians, metres)
@@ -206,6 +208,9 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     markers = tri->markers;
     long spikes = 0;
     if (cfg.reject_spikes) spikes = mbk::pipeline::reject_spikes(markers, {cfg.spike_half_window, cfg.spike_k, cfg.spike_floor_m});
+    if (cfg.confidence_weights)
+      keypoint_weights = mbk::pipeline::keypoint_confidence_weights(
+          *tri, markers, poses.keypoints, mbk::triangulation_columns(poses.keypoints, mbk::body_25b), cfg.confidence_floor);
     mbk::marker_output_options mo;
     mo.gap_fill.max_gap = cfg.max_gap;
     // No extrapolation at the ends (Pose2Sim's default): a cubic through the first samples of a
@@ -302,11 +307,22 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
                                                                "could not estimate the stature from the keypoints; set it in the config");
     return scale_model(!(cfg.height_m > 0));
   });
+  // The IK weights of every observed marker (the keypoints' confidence weights, 1 for the
+  // augmenters' markers); nullopt: constant weights.
+  std::optional<mbk::MatXRowMajor<double>> ik_weights;
+  const auto ik_weights_of = [&](const mbk::MarkerTrajectory& t) -> std::optional<mbk::MatXRowMajor<double>> {
+    if (!keypoint_weights) return std::nullopt;
+    mbk::MatXRowMajor<double> w = mbk::MatXRowMajor<double>::Ones(t.frames(), t.markers());
+    w.leftCols(keypoint_weights->cols()) = *keypoint_weights;
+    return w;
+  };
   const auto solve_ik = [&] {
     const mbk::kinematics::ik_solver solver(*model, ik_tasks(*model, cfg, augmented), filtered.marker_names());
     mbk::kinematics::ik_options io;
     io.accuracy = cfg.ik_accuracy;
-    ik_motion = mbk::kinematics::solve_trajectory(solver, filtered, 0, filtered.frames() - 1, io);
+    ik_weights = ik_weights_of(filtered);
+    ik_motion = mbk::kinematics::solve_trajectory(solver, filtered, 0, filtered.frames() - 1, io, {}, {},
+                                                  ik_weights ? &*ik_weights : nullptr);
     const auto& traj = ik_motion;
     // The motion's time axis starts where the ground truth's does (frame 0 at t = 0).
     std::vector<double> times(traj.times.size());
@@ -389,7 +405,8 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     po.loss_scale_px = cfg.silhouette_loss_px;
     po.crop_margin_px = cfg.silhouette_crop_margin_px;
     const auto r = mbk::pipeline::resolve_pelvis_tilt(*model, ik_tasks(*model, cfg, augmented), filtered, ik_motion.coordinates,
-                                                      pm.model, fitted->fit.beta, cams, *masks, poses.first_frame, po);
+                                                      pm.model, fitted->fit.beta, cams, *masks, poses.first_frame, po,
+                                                      ik_weights ? &*ik_weights : nullptr);
     if (r.measured == 0) {
       notes.push_back("pelvis: no frame's silhouettes gave a tilt; the tilt is the IK priors'");
       return std::string("no frame measured (the tilt stays the IK priors')");

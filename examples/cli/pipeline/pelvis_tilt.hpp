@@ -111,13 +111,15 @@ template <class F>
 /// The stage (see the file comment). `tasks`: the IK tasks (any pelvis_tilt task is replaced by
 /// the held one); `markers`: the trajectory IK solved (OpenSim's y-up frame), row f being frame
 /// number first_frame + f of the masks; `q`: the IK solution (one row per frame); `beta`: the
-/// fitted shape of `body` (the procedural body, posed by the built-in kinematic model `km`).
+/// fitted shape of `body` (the procedural body, posed by the built-in kinematic model `km`);
+/// `weights`: IK's per-frame marker weights (frames x markers of `markers`), or null.
 [[nodiscard]] inline pelvis_tilt_result resolve_pelvis_tilt(const kinematics::model& km, kinematics::ik_task_set tasks,
                                                      const MarkerTrajectory& markers, const MatXRowMajor<double>& q,
                                                      const body::body_model<double>& body, const VecX<double>& beta,
                                                      const CameraSet& cams,
                                                      const io::mask_trial& masks, index_t first_frame,
-                                                     const pelvis_tilt_options& o) {
+                                                     const pelvis_tilt_options& o,
+                                                     const MatXRowMajor<double>* weights = nullptr) {
   namespace D = detail::pelvis_tilt;
   MBK_EXPECTS(o.frame_step >= 1 && o.search_deg > 0 && o.pin_weight > 0 && o.loss_scale_px > 0 && o.frame_rate > 0,
               "pelvis_tilt_options", o.frame_step,
@@ -143,6 +145,7 @@ template <class F>
     const auto s = held.with_coordinate_target(*tilt, qf[*tilt] + d_deg * deg);
     w.p = s.parameters_from_coordinates(qf);
     w.solved_once = true;
+    if (weights) w.observation_weights = weights->row(f).transpose();
     const RowsX3<double> obs = markers.frame(f) * unit;
     const auto rep = kinematics::solve_frame(s, w, obs, io);
     return rep.status == kinematics::ik_status::ok || rep.status == kinematics::ik_status::not_converged;

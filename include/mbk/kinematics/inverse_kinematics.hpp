@@ -261,6 +261,11 @@ struct ik_workspace {
   VecX<double> residual;      ///< r at the solution
   VecX<double> start;         ///< p at the start of the solve (the stillness term's centre)
   bool solved_once = false;   ///< false until the first frame is solved (then warm starts)
+  /// Per-frame factors of the marker tasks' weights, one per observed marker (empty: all 1): how
+  /// much this frame's observation of the marker is trusted (e.g. the detection confidence of
+  /// the views it was triangulated from), so that a keypoint the cameras barely saw gives way to
+  /// the kinematic chain through its well-seen neighbours.
+  VecX<double> observation_weights;
 };
 
 namespace detail {
@@ -331,13 +336,18 @@ struct ik_least_squares {
 inline index_t load_observations(const ik_solver& s, ik_workspace& w, const Eigen::Ref<const RowsX3<double>>& observations) {
   MBK_EXPECTS(observations.rows() == s.num_observations(), "observations rows", observations.rows(),
               "expected one row per observed marker");
+  MBK_EXPECTS(w.observation_weights.size() == 0 || w.observation_weights.size() == s.num_observations(),
+              "observation_weights size", w.observation_weights.size(), "expected 0 or one per observed marker");
+  MBK_EXPECTS(w.observation_weights.size() == 0 || (w.observation_weights.array() >= 0).all(), "observation_weights",
+              w.observation_weights.minCoeff(), "expected factors >= 0");
   w.observations = observations;
   const auto& terms = s.marker_terms();
   double weight_sum = 0.0;
   index_t present = 0;
   for (std::size_t i = 0; i < terms.size(); ++i) {
     const bool ok = w.observations.row(terms[i].observation).allFinite();
-    w.scale[i] = ok ? terms[i].weight : 0.0;
+    const double factor = w.observation_weights.size() ? w.observation_weights[terms[i].observation] : 1.0;
+    w.scale[i] = ok ? terms[i].weight * factor : 0.0;
     weight_sum += w.scale[i];
     present += ok ? 1 : 0;
   }
@@ -496,10 +506,12 @@ struct ik_trajectory {
 /// Solves frames [first, last] of `data` in order, each warm-started from the previous one
 /// (OpenSim's InverseKinematicsTool loop). `progress` (optional) is called after each frame with
 /// the number of frames done; `minimise` as in solve_frame.
+/// `weights` (optional, frames x markers of `data`): per-frame factors of the marker tasks'
+/// weights (ik_workspace::observation_weights), row f for frame f.
 template <class Minimiser = eigen_lm_minimiser>
 ik_trajectory solve_trajectory(const ik_solver& s, const MarkerTrajectory& data, index_t first, index_t last,
                                const ik_options& options = {}, const std::function<void(index_t)>& progress = {},
-                               const Minimiser& minimise = {}) {
+                               const Minimiser& minimise = {}, const MatXRowMajor<double>* weights = nullptr) {
   MBK_EXPECTS(data.markers() == s.num_observations(), "trajectory markers", data.markers(),
               "expected the markers the solver was made for");
   MBK_EXPECTS(first >= 0 && first <= last && last < data.frames(), "frame range", last, "expected 0 <= first <= last < frames");
@@ -509,8 +521,13 @@ ik_trajectory solve_trajectory(const ik_solver& s, const MarkerTrajectory& data,
   const index_t frames = last - first + 1;
   out.coordinates.resize(frames, s.model().num_coordinates());
   RowsX3<double> obs(data.markers(), 3);
+  if (weights) {
+    MBK_EXPECTS(weights->rows() == data.frames() && weights->cols() == data.markers(), "IK weights rows", weights->rows(),
+                "expected frames x markers of the trajectory");
+  }
   for (index_t f = first; f <= last; ++f) {
     obs = data.frame(f) * unit;
+    if (weights) w.observation_weights = weights->row(f).transpose();
     out.reports.push_back(solve_frame(s, w, obs, options, minimise));
     out.times.push_back(data.times()[static_cast<std::size_t>(f)]);
     out.coordinates.row(f - first) = w.q.transpose();
