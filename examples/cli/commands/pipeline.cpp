@@ -307,13 +307,16 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
                                                                "could not estimate the stature from the keypoints; set it in the config");
     return scale_model(!(cfg.height_m > 0));
   });
-  // The IK weights of every observed marker (the keypoints' confidence weights, 1 for the
-  // augmenters' markers); nullopt: constant weights.
+  // The IK weights of every observed marker (the keypoints' confidence weights); nullopt:
+  // constant weights.
   std::optional<mbk::MatXRowMajor<double>> ik_weights;
   const auto ik_weights_of = [&](const mbk::MarkerTrajectory& t) -> std::optional<mbk::MatXRowMajor<double>> {
     if (!keypoint_weights) return std::nullopt;
-    mbk::MatXRowMajor<double> w = mbk::MatXRowMajor<double>::Ones(t.frames(), t.markers());
-    w.leftCols(keypoint_weights->cols()) = *keypoint_weights;
+    // The augmenters' markers are predicted from the keypoints: each frame's mean keypoint weight.
+    mbk::MatXRowMajor<double> w(t.frames(), t.markers());
+    const auto K = keypoint_weights->cols();
+    w.leftCols(K) = *keypoint_weights;
+    for (mbk::index_t f = 0; f < t.frames(); ++f) w.row(f).tail(t.markers() - K).setConstant(keypoint_weights->row(f).mean());
     return w;
   };
   const auto solve_ik = [&] {
