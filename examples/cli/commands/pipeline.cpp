@@ -430,6 +430,16 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
            " deg on average (" + mbk::pipeline::fixed(lo, 2) + " .. " + mbk::pipeline::fixed(hi, 2) + ")" +
            (std::isfinite(r.tilt_cutoff_hz) ? ", smoothed at " + mbk::pipeline::fixed(r.tilt_cutoff_hz, 2) + " Hz" : std::string());
   });
+  log.run("smoothing", [&] {
+    if (!cfg.smooth_coordinates) return std::string("skipped (kinematics.smooth_coordinates = false)");
+    mbk::residual_analysis_options ro;
+    ro.order = cfg.filter_order;
+    ro.min_hz = cfg.min_cutoff_hz;
+    ro.max_hz = std::min(cfg.max_cutoff_hz, 0.45 * cfg.frame_rate);
+    const std::string chosen = mbk::pipeline::smooth_each_coordinate(motion, cfg.frame_rate, ro);
+    mbk::io::write_storage(project / "kinematics" / (trial + ".mot"), motion);
+    return "each coordinate at its least-risk cut-off: " + chosen;
+  });
   std::optional<mbk::pipeline::kinetics_result> loads;
   log.run("kinetics", [&] {
     if (!cfg.kinetics) return std::string("skipped (kinetics.enabled = false)");
