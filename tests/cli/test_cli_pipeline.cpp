@@ -101,13 +101,13 @@ TEST_CASE("mbk pipeline recovers knee and hip angles of a synthetic squat-lift w
 }
 
 TEST_CASE("with masks, the pelvis stage lowers the hip flexion error of a forward lean", "[cli][pipeline][silhouettes][pelvis]") {
-  // 2 s of the lean (60 frames, 2 px, seed 1): the keypoints leave the pelvis tilt to the IK
-  // priors, whose split of the trunk's flexion the hip angles inherit; the silhouettes measure it.
-  // Measured when written: mean hip flexion RMSE 2.49 deg without the stage, 2.18 with it (the 6 s
-  // captures of the accuracy study: 2.39 -> 1.19 on seed 1, 1.65 -> 1.12 on seed 2).
+  // One 4 s cycle of the lean (120 frames, 2 px, seed 1): the keypoints leave the pelvis tilt to
+  // the IK priors, whose split of the trunk's flexion the hip angles inherit; the silhouettes
+  // measure it. Measured when written: mean hip flexion RMSE 1.95 deg without the stage, 0.58 with
+  // it (the 6 s captures of the accuracy study: 1.67 -> 0.80 on seed 1, 0.93 -> 0.56 on seed 2).
   const fs::path dir = mbk::test::temp_dir("pipeline_pelvis");
   const fs::path trial = dir / "lean";
-  auto r = mbk::test::run_cli({"synth", "--out", trial.string(), "--task", "lean", "--duration", "2", "--seed", "1"});
+  auto r = mbk::test::run_cli({"synth", "--out", trial.string(), "--task", "lean", "--duration", "4", "--seed", "1"});
   INFO(r.err);
   REQUIRE(r.status == 0);
   const auto hips = [&](const std::vector<std::string>& extra) {
@@ -123,7 +123,7 @@ TEST_CASE("with masks, the pelvis stage lowers the hip flexion error of a forwar
   const double without = hips({"--config", (dir / "off.toml").string()});
   const double with = hips({});
   CAPTURE(without, with);
-  CHECK(with < 0.95 * without);
+  CHECK(with < 0.6 * without);
   fs::remove_all(dir);
 }
 
