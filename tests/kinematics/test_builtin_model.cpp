@@ -250,3 +250,73 @@ TEST_CASE("a moving trial: median per-frame distances give single-segment factor
   CHECK(median_distances_over_frames{trial, {0, 1, 2, 3}}.distance(r, h) == d3[1]);
   CHECK(std::isnan(median_distances_over_frames{trial, {3}}.distance(r, h)));
 }
+
+namespace {
+// The model's markers at coordinates q (world positions).
+RowsX3<double> model_markers_at(const model& m, const VecX<double>& q) {
+  kinematics_workspace<double> ws(m);
+  forward_kinematics(m, ws, q);
+  RowsX3<double> out(m.num_markers(), 3);
+  for (index_t k = 0; k < m.num_markers(); ++k) {
+    const auto& mk = m.markers()[static_cast<std::size_t>(k)];
+    out.row(k) = station_position(ws, mk.body, mk.location).transpose();
+  }
+  return out;
+}
+std::vector<std::string> model_marker_names(const model& m) {
+  std::vector<std::string> n;
+  for (const auto& mk : m.markers()) n.push_back(mk.name);
+  return n;
+}
+}  // namespace
+
+TEST_CASE("Robust IK: a keypoint 30 cm off stops pulling the pose, clean keypoints are fitted as before", "[ik][robust]") {
+  // The built-in full-body model's BODY_25B keypoints at a random posture (hips, knees, trunk and
+  // arms flexed by up to 60 deg), noise-free, with one random keypoint moved 30 cm: plain least
+  // squares bends the pose towards it; Cauchy-reweighted re-solves (scale 2 cm) bring the other
+  // keypoints back within 2 mm. Without an outlier the robust solve is the plain one. The
+  // workspace's own weights are kept.
+  const auto seed = GENERATE(take(8, random(1u, 1000000u)));
+  CAPTURE(seed);
+  std::mt19937 rng(seed);
+  const model m = builtin_full_body_model({1.75, 0.0});
+  const ik_solver s(m, all_markers_task_set(m), model_marker_names(m));
+  VecX<double> q_true = m.default_coordinates();
+  for (const char* c : {"hip_flexion_r", "hip_flexion_l", "knee_angle_r", "knee_angle_l", "lumbar_extension", "arm_flex_r",
+                        "arm_flex_l", "elbow_flex_r", "elbow_flex_l"}) {
+    const double sign = std::string(c).starts_with("knee") || std::string(c).starts_with("lumbar") ? -1.0 : 1.0;
+    q_true[*m.find_coordinate(c)] = sign * mbk::test::uniform(rng, 0.0, 60.0) * M_PI / 180.0;
+  }
+  const RowsX3<double> clean = model_markers_at(m, q_true);
+  RowsX3<double> obs = clean;
+  const index_t bad = std::uniform_int_distribution<index_t>(0, m.num_markers() - 1)(rng);
+  CAPTURE(m.markers()[static_cast<std::size_t>(bad)].name);
+  obs.row(bad) += RowsX3<double>::Constant(1, 3, 0.3 / std::sqrt(3.0));
+  ik_options plain;
+  plain.accuracy = 1e-10;
+  ik_options robust = plain;
+  robust.robust_scale = 0.02;
+  robust.robust_iterations = 4;
+  const auto worst_clean_error = [&](const ik_options& o, const RowsX3<double>& observed) {
+    ik_workspace w(s);
+    w.p = s.parameters_from_coordinates(q_true);
+    w.solved_once = true;
+    (void)solve_frame(s, w, observed, o);
+    const RowsX3<double> fitted = model_markers_at(m, w.q);
+    double worst = 0;
+    for (index_t k = 0; k < m.num_markers(); ++k)
+      if (k != bad) worst = std::max(worst, (fitted.row(k) - clean.row(k)).norm());
+    return worst;
+  };
+  const double plain_error = worst_clean_error(plain, obs), robust_error = worst_clean_error(robust, obs);
+  CAPTURE(plain_error, robust_error);
+  CHECK(robust_error < 0.002);
+  CHECK(robust_error < 0.25 * plain_error);
+  CHECK(worst_clean_error(robust, clean) < 1e-4);
+  ik_workspace w(s);
+  w.observation_weights = VecX<double>::Constant(m.num_markers(), 0.5);
+  (void)solve_frame(s, w, obs, robust);
+  CHECK(w.observation_weights == VecX<double>::Constant(m.num_markers(), 0.5));
+  robust.robust_scale = -1;
+  CHECK_THROWS_AS(solve_frame(s, w, obs, robust), mbk::invalid_argument);
+}

@@ -528,3 +528,4 @@ TEST_CASE("Per-frame observation weights: a factor of 0 is the marker left out, 
   w.observation_weights = -VecX<double>::Ones(m.num_markers());
   CHECK_THROWS_AS(solve_frame(s, w, obs, opt), mbk::invalid_argument);
 }
+

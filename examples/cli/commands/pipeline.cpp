@@ -323,6 +323,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     const mbk::kinematics::ik_solver solver(*model, ik_tasks(*model, cfg, augmented), filtered.marker_names());
     mbk::kinematics::ik_options io;
     io.accuracy = cfg.ik_accuracy;
+    io.robust_scale = cfg.ik_robust_scale_m;
     ik_weights = ik_weights_of(filtered);
     ik_motion = mbk::kinematics::solve_trajectory(solver, filtered, 0, filtered.frames() - 1, io, {}, {},
                                                   ik_weights ? &*ik_weights : nullptr);
@@ -405,6 +406,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     po.frame_step = cfg.pelvis_frame_step;
     po.search_deg = cfg.pelvis_search_deg;
     po.frame_rate = cfg.frame_rate;
+    po.ik_robust_scale = cfg.ik_robust_scale_m;
     po.loss_scale_px = cfg.silhouette_loss_px;
     po.crop_margin_px = cfg.silhouette_crop_margin_px;
     const auto r = mbk::pipeline::resolve_pelvis_tilt(*model, ik_tasks(*model, cfg, augmented), filtered, ik_motion.coordinates,

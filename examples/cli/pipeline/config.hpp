@@ -65,6 +65,7 @@ struct config {
   /// The IK motion's coordinates low-passed, each at its own least-risk cut-off
   /// (pipeline/filtering.hpp's smooth_each_coordinate), before kinetics and the report.
   bool smooth_coordinates = true;
+  double ik_robust_scale_m = 0.02;  ///< Cauchy scale of robust IK (0: plain least squares)
   bool pelvis_from_silhouettes = true;
   int pelvis_frame_step = 3;       ///< refine every n-th frame, interpolate between
   double pelvis_search_deg = 8;    ///< tilt offsets searched around IK's
@@ -218,13 +219,14 @@ inline void only_keys(const std::string& file, const toml::table& t, const std::
       read_bool(file, *t, section, "enabled", c.scale);
       read_number(file, *t, section, "static_fraction", c.static_fraction, 1e-3, 1);
     } else if (section == "kinematics") {
-      only_keys(file, *t, section, {"ik_accuracy", "pelvis_tilt_prior", "lumbar_prior", "confidence_weights", "confidence_floor", "smooth_coordinates", "pelvis_from_silhouettes",
+      only_keys(file, *t, section, {"ik_accuracy", "pelvis_tilt_prior", "lumbar_prior", "confidence_weights", "confidence_floor", "robust_scale_m", "smooth_coordinates", "pelvis_from_silhouettes",
                                     "pelvis_frame_step", "pelvis_search_deg"});
       read_number(file, *t, section, "ik_accuracy", c.ik_accuracy, 1e-12, 1);
       read_number(file, *t, section, "pelvis_tilt_prior", c.pelvis_tilt_prior, 0, 1e3);
       read_number(file, *t, section, "lumbar_prior", c.lumbar_prior, 0, 1e3);
       read_bool(file, *t, section, "confidence_weights", c.confidence_weights);
       read_number(file, *t, section, "confidence_floor", c.confidence_floor, 1e-3, 1);
+      read_number(file, *t, section, "robust_scale_m", c.ik_robust_scale_m, 0, 1);
       read_bool(file, *t, section, "smooth_coordinates", c.smooth_coordinates);
       read_bool(file, *t, section, "pelvis_from_silhouettes", c.pelvis_from_silhouettes);
       read_number(file, *t, section, "pelvis_frame_step", c.pelvis_frame_step, 1, 1000);
@@ -326,6 +328,10 @@ lumbar_prior = 1e-4
 # a sample with no kept view (filled, or left missing) weighs confidence_floor.
 confidence_weights = true
 confidence_floor = 0.05
+# Robust IK: two re-solves with each keypoint's weight times 1 / (1 + (e / robust_scale_m)^2),
+# e its distance from the previous solution, so that a mis-triangulated keypoint (tens of cm off
+# behind a box) stops pulling the pose; 0: OpenSim's plain least squares.
+robust_scale_m = 0.02
 # The motion's coordinates, once solved (and the pelvis tilt measured), are each low-passed at
 # the cut-off of least estimated error for their own noise, like the keypoints before IK (a joint
 # angle moves slower than its segments' keypoints: an elbow's angle barely changes in an arm

@@ -74,6 +74,7 @@ struct pelvis_tilt_options {
   double max_view_angle_deg = 45;
   double frame_rate = 30;        ///< of the trajectory (Hz)
   bool smooth_tilt = true;       ///< low-pass the measured tilt at its least-risk cut-off
+  double ik_robust_scale = 0;    ///< robust IK's Cauchy scale for the re-solves (kinematics::ik_options)
 };
 
 struct pelvis_tilt_result {
@@ -133,6 +134,7 @@ template <class F>
   const kinematics::ik_solver held(km, tasks, markers.marker_names());
   kinematics::ik_options io;
   io.align_root_first = false;
+  io.robust_scale = o.ik_robust_scale;
   kinematics::ik_workspace w(held);
   kinematics::kinematics_workspace<double> kws(km);
   const double unit = metres_per_length_unit(markers.units());

@@ -82,6 +82,11 @@ struct ik_options {
   /// On the first frame (from the default pose), solve for the coordinates of the joints of
   /// ground first (the pelvis), then for all: see solve_frame.
   bool align_root_first = true;
+  /// Robust IK: after the solve, `robust_iterations` re-solves with each marker's weight times the
+  /// Cauchy weight 1 / (1 + (e / robust_scale)^2) of its distance e (m) at the previous solution
+  /// (iteratively reweighted least squares). 0: OpenSim's plain weighted least squares.
+  double robust_scale = 0.0;
+  int robust_iterations = 2;
 };
 
 enum class ik_status {
@@ -394,9 +399,10 @@ struct eigen_lm_minimiser {
 /// Solves one frame. `observations` has one row per observed marker (ik_solver's
 /// observed_markers order), in metres, NaN rows missing. Starts from w.p (the previous
 /// solution) and leaves the solution in w.p and w.q.
-template <class Minimiser = eigen_lm_minimiser>
-ik_frame_report solve_frame(const ik_solver& s, ik_workspace& w, const Eigen::Ref<const RowsX3<double>>& observations,
-                            const ik_options& options = {}, const Minimiser& minimise = {}) {
+namespace detail {
+template <class Minimiser>
+ik_frame_report solve_frame_once(const ik_solver& s, ik_workspace& w, const Eigen::Ref<const RowsX3<double>>& observations,
+                                 const ik_options& options, const Minimiser& minimise) {
   MBK_EXPECTS(std::isfinite(options.accuracy) && options.accuracy > 0, "accuracy", options.accuracy, "expected > 0");
   ik_frame_report rep;
   rep.markers_used = detail::load_observations(s, w, observations);
@@ -465,6 +471,38 @@ ik_frame_report solve_frame(const ik_solver& s, ik_workspace& w, const Eigen::Re
     }
   }
   rep.rms_error = std::sqrt(rep.total_squared_error / static_cast<double>(rep.markers_used));
+  return rep;
+}
+}  // namespace detail
+
+template <class Minimiser = eigen_lm_minimiser>
+ik_frame_report solve_frame(const ik_solver& s, ik_workspace& w, const Eigen::Ref<const RowsX3<double>>& observations,
+                            const ik_options& options = {}, const Minimiser& minimise = {}) {
+  MBK_EXPECTS(std::isfinite(options.robust_scale) && options.robust_scale >= 0 && options.robust_iterations >= 0,
+              "robust_scale", options.robust_scale, "expected robust_scale >= 0 and robust_iterations >= 0");
+  ik_frame_report rep = detail::solve_frame_once(s, w, observations, options, minimise);
+  if (!(options.robust_scale > 0) || options.robust_iterations == 0 || rep.status == ik_status::no_markers ||
+      rep.status == ik_status::failed)
+    return rep;
+  // Iteratively reweighted: each marker's factor is its own times the Cauchy weight
+  // 1 / (1 + (e / c)^2) of its distance e at the previous solution (c = robust_scale), so that a
+  // marker far off the others' fit (a mis-triangulated keypoint) stops pulling the pose.
+  const VecX<double> own = w.observation_weights;
+  VecX<double> factors = own.size() ? own : VecX<double>::Ones(s.num_observations());
+  const auto& terms = s.marker_terms();
+  for (int it = 0; it < options.robust_iterations; ++it) {
+    for (const auto& t : terms) {
+      const auto o = w.observations.row(t.observation);
+      if (!o.allFinite()) continue;
+      const marker& mk = s.model().markers()[static_cast<std::size_t>(t.marker)];
+      const double e = (station_position(w.kin, mk.body, mk.location) - o.transpose()).norm() / options.robust_scale;
+      factors[t.observation] = (own.size() ? own[t.observation] : 1.0) / (1.0 + e * e);
+    }
+    w.observation_weights = factors;
+    rep = detail::solve_frame_once(s, w, observations, options, minimise);
+    if (rep.status == ik_status::failed) break;
+  }
+  w.observation_weights = own;
   return rep;
 }
 
