@@ -186,12 +186,8 @@ TEST_CASE("mbk pipeline's augmentation stage: OpenCap's markers added, placed on
   auto r = mbk::test::run_cli({"synth", "--out", trial.string(), "--task", "bend", "--duration", "3", "--no-masks", "--seed", "2"});
   REQUIRE(r.status == 0);
   const std::string models = "[\"" + (models_dir() / "lower").string() + "\", \"" + (models_dir() / "upper").string() + "\"]";
-  // Both runs with OpenSim's constant IK weights: with the default per-frame confidence weights
-  // the keypoints alone do better on this capture than with the augmented markers (hip flexion
-  // RMSE 4.2 against 5.0 deg when written; docs/accuracy_diagnostics.md, fifth pass).
   {
-    std::ofstream(dir / "aug.toml") << "[augmentation]\nmodel = " << models << "\n[kinematics]\nconfidence_weights = false\n";
-    std::ofstream(dir / "plain.toml") << "[kinematics]\nconfidence_weights = false\n";
+    std::ofstream(dir / "aug.toml") << "[augmentation]\nmodel = " << models << "\n";
   }
   r = mbk::test::run_cli({"pipeline", trial.string(), "--config", (dir / "aug.toml").string()});
   INFO(r.err);
@@ -207,9 +203,12 @@ TEST_CASE("mbk pipeline's augmentation stage: OpenCap's markers added, placed on
   CHECK(complete > aug.frames() / 2);
   // The joint angles of a stoop with and without the augmented markers: on this synthetic bend
   // the augmented pelvis and trunk markers lower the hip flexion error of the keypoints alone
-  // (the keypoints' two hips lie on the pelvis tilt axis; 5.0 against 5.4 deg when written).
+  // (the keypoints' two hips lie on the pelvis tilt axis). Measured when written, right / left:
+  // 3.6 / 3.5 against 4.2 / 4.0 deg with the default confidence-weighted robust IK, 5.0 / 4.8
+  // against 5.4 / 5.3 with OpenSim's plain least squares; with confidence weights but no robust
+  // re-solves the augmented markers did worse (docs/accuracy_diagnostics.md, fifth pass).
   const auto with_aug = nlohmann::json::parse(mbk::io::read_file(trial / "accuracy.json"));
-  r = mbk::test::run_cli({"pipeline", trial.string(), "--config", (dir / "plain.toml").string()});
+  r = mbk::test::run_cli({"pipeline", trial.string()});
   REQUIRE(r.status == 0);
   CHECK_THAT(r.err, Catch::Contains("augmentation: skipped"));
   const auto without = nlohmann::json::parse(mbk::io::read_file(trial / "accuracy.json"));
