@@ -320,3 +320,41 @@ TEST_CASE("Robust IK: a keypoint 30 cm off stops pulling the pose, clean keypoin
   robust.robust_scale = -1;
   CHECK_THROWS_AS(solve_frame(s, w, obs, robust), mbk::invalid_argument);
 }
+
+TEST_CASE("observed_coordinates: a leg without its knee, ankle and foot keypoints is not observed", "[ik][observed]") {
+  // The built-in model's markers all present: every coordinate with a marker below its joint is
+  // observed. Without the markers of the right thigh, shank and foot the right hip, knee and ankle
+  // coordinates are not (RHip sits on the pelvis), the left leg's and the trunk's still are; a
+  // marker with weight 0 counts as absent.
+  const model m = builtin_full_body_model({1.75, 0.0});
+  const auto names = model_marker_names(m);
+  const ik_solver s(m, all_markers_task_set(m), names);
+  RowsX3<double> obs = model_markers_at(m, m.default_coordinates());
+  const auto all = observed_coordinates(s, obs);
+  for (const char* c : {"hip_flexion_r", "knee_angle_r", "ankle_angle_r", "hip_flexion_l", "lumbar_extension", "pelvis_tilt"})
+    CHECK(all[static_cast<std::size_t>(*m.find_coordinate(c))]);
+  // Every marker on the right thigh, shank and foot (the keypoints RKnee, RAnkle, RHeel, RBigToe,
+  // RSmallToe and OpenCap's markers there) missing.
+  const auto on_leg = [&](index_t k, const char* side) {
+    const std::string& body = m.bodies()[static_cast<std::size_t>(m.markers()[static_cast<std::size_t>(k)].body)].name;
+    return body.size() > 2 && body.ends_with(side) && !body.starts_with("humerus") && !body.starts_with("ulna") &&
+           !body.starts_with("radius") && !body.starts_with("hand");
+  };
+  for (index_t k = 0; k < m.num_markers(); ++k)
+    if (on_leg(k, "_r")) obs.row(k).setConstant(std::nan(""));
+  const auto seen = observed_coordinates(s, obs);
+  for (const char* c : {"hip_flexion_r", "hip_adduction_r", "knee_angle_r", "ankle_angle_r"}) {
+    CAPTURE(c);
+    CHECK_FALSE(seen[static_cast<std::size_t>(*m.find_coordinate(c))]);
+  }
+  for (const char* c : {"hip_flexion_l", "knee_angle_l", "lumbar_extension", "pelvis_tilt", "elbow_flex_r"}) {
+    CAPTURE(c);
+    CHECK(seen[static_cast<std::size_t>(*m.find_coordinate(c))]);
+  }
+  auto tasks = all_markers_task_set(m);
+  for (index_t k = 0; k < m.num_markers(); ++k)
+    if (on_leg(k, "_l")) tasks.markers[static_cast<std::size_t>(k)].weight = 0;
+  const ik_solver no_left(m, tasks, names);
+  CHECK_FALSE(observed_coordinates(no_left, model_markers_at(m, m.default_coordinates()))[static_cast<std::size_t>(*m.find_coordinate("knee_angle_l"))]);
+  CHECK_THROWS_AS(observed_coordinates(s, RowsX3<double>(2, 3)), mbk::invalid_argument);
+}

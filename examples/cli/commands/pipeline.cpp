@@ -432,6 +432,33 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
            " deg on average (" + mbk::pipeline::fixed(lo, 2) + " .. " + mbk::pipeline::fixed(hi, 2) + ")" +
            (std::isfinite(r.tilt_cutoff_hz) ? ", smoothed at " + mbk::pipeline::fixed(r.tilt_cutoff_hz, 2) + " Hz" : std::string());
   });
+  log.run("observability", [&] {
+    // A coordinate with no tracked keypoint on the bodies its joint moves (the right leg's angles
+    // on a frame without its knee, ankle and foot keypoints) is not measured on that frame: missing.
+    const mbk::kinematics::ik_solver solver(*model, ik_tasks(*model, cfg, augmented), filtered.marker_names());
+    const double unit = mbk::kinematics::metres_per_unit(filtered.units());
+    // Coordinates that no frame observes (a hand's, without hand keypoints) are the priors' and
+    // stay as they are; the others are set missing on the frames that do not observe them.
+    const mbk::index_t frames = std::min(filtered.frames(), motion.rows());
+    std::vector<std::vector<bool>> seen;
+    std::vector<bool> ever(std::size_t(model->num_coordinates()), false);
+    for (mbk::index_t f = 0; f < frames; ++f) {
+      seen.push_back(mbk::kinematics::observed_coordinates(solver, filtered.frame(f) * unit));
+      for (std::size_t c = 0; c < ever.size(); ++c) ever[c] = ever[c] || seen.back()[c];
+    }
+    long missing = 0;
+    for (mbk::index_t f = 0; f < frames; ++f) {
+      for (mbk::index_t c = 0; c < model->num_coordinates(); ++c) {
+        if (seen[std::size_t(f)][std::size_t(c)] || !ever[std::size_t(c)]) continue;
+        const auto col = motion.column_index(model->coordinates()[std::size_t(c)].name);
+        if (!col || !std::isfinite(motion.values()(f, *col))) continue;
+        motion.values()(f, *col) = NAN;
+        ++missing;
+      }
+    }
+    if (missing) mbk::io::write_storage(project / "kinematics" / (trial + ".mot"), motion);
+    return std::to_string(missing) + " coordinate samples without a tracked keypoint below their joint set missing";
+  });
   log.run("smoothing", [&] {
     if (!cfg.smooth_coordinates) return std::string("skipped (kinematics.smooth_coordinates = false)");
     mbk::residual_analysis_options ro;

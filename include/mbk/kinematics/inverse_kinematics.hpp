@@ -506,6 +506,30 @@ ik_frame_report solve_frame(const ik_solver& s, ik_workspace& w, const Eigen::Re
   return rep;
 }
 
+/// Which coordinates one frame's observations determine: coordinate c is observed when a tracked
+/// marker (a task of weight > 0 whose observation is present) sits on a body the coordinate's
+/// joint moves (the joint's tree child or a body below it). The others keep whatever the solve
+/// left them (the warm start), which a report should show as missing, not as a measurement (the
+/// right leg's angles on a frame where its knee, ankle and foot keypoints are all missing).
+/// Coordinates on no joint (none in a valid model) count as observed.
+[[nodiscard]] inline std::vector<bool> observed_coordinates(const ik_solver& s, const Eigen::Ref<const RowsX3<double>>& observations) {
+  const model& m = s.model();
+  MBK_EXPECTS(observations.rows() == s.num_observations(), "observations rows", observations.rows(),
+              "expected one row per observed marker");
+  std::vector<bool> below(static_cast<std::size_t>(m.num_bodies()), false);  // a tracked marker on it or under it
+  for (const auto& t : s.marker_terms()) {
+    if (!(t.weight > 0) || !observations.row(t.observation).allFinite()) continue;
+    for (index_t b = m.markers()[static_cast<std::size_t>(t.marker)].body; b > 0 && !below[static_cast<std::size_t>(b)];) {
+      below[static_cast<std::size_t>(b)] = true;
+      b = m.tree(m.parent_joint(b)).parent;
+    }
+  }
+  std::vector<bool> out(static_cast<std::size_t>(m.num_coordinates()), true);
+  for (index_t c = 0; c < m.num_coordinates(); ++c)
+    if (const index_t j = m.coordinate_joint(c); j >= 0) out[static_cast<std::size_t>(c)] = below[static_cast<std::size_t>(m.tree(j).child)];
+  return out;
+}
+
 /// The coordinates of a whole trial: one row per solved frame, every coordinate of the model in
 /// its order, radians and metres (NaN rows for frames that could not be solved).
 struct ik_trajectory {
