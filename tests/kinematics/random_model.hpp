@@ -53,7 +53,7 @@ inline random_model_info random_model(std::mt19937& rng, int bodies, int markers
   info.tree_parent.assign(static_cast<std::size_t>(bodies) + 1, -1);
   info.joint_of_body.assign(static_cast<std::size_t>(bodies) + 1, -1);
   for (int b = 1; b <= bodies; ++b) {
-    body bd{"body" + std::to_string(b)};
+    kinematics::body bd{"body" + std::to_string(b)};
     bd.mass = uniform(rng, 0.5, 10);
     d.add_body(bd);
   }

@@ -19,6 +19,7 @@
 #include "mbk/kinematics/builtin_model.hpp"
 #include "mbk/kinematics/scaling.hpp"
 #include "mbk/kinematics/inverse_kinematics.hpp"
+#include "random_model.hpp"
 #include "support/random.hpp"
 #include "support/shared_data.hpp"
 
@@ -251,25 +252,6 @@ TEST_CASE("a moving trial: median per-frame distances give single-segment factor
   CHECK(std::isnan(median_distances_over_frames{trial, {3}}.distance(r, h)));
 }
 
-namespace {
-// The model's markers at coordinates q (world positions).
-RowsX3<double> model_markers_at(const model& m, const VecX<double>& q) {
-  kinematics_workspace<double> ws(m);
-  forward_kinematics(m, ws, q);
-  RowsX3<double> out(m.num_markers(), 3);
-  for (index_t k = 0; k < m.num_markers(); ++k) {
-    const auto& mk = m.markers()[static_cast<std::size_t>(k)];
-    out.row(k) = station_position(ws, mk.body, mk.location).transpose();
-  }
-  return out;
-}
-std::vector<std::string> model_marker_names(const model& m) {
-  std::vector<std::string> n;
-  for (const auto& mk : m.markers()) n.push_back(mk.name);
-  return n;
-}
-}  // namespace
-
 TEST_CASE("Robust IK: a keypoint 30 cm off stops pulling the pose, clean keypoints are fitted as before", "[ik][robust]") {
   // The built-in full-body model's BODY_25B keypoints at a random posture (hips, knees, trunk and
   // arms flexed by up to 60 deg), noise-free, with one random keypoint moved 30 cm: plain least
@@ -280,14 +262,14 @@ TEST_CASE("Robust IK: a keypoint 30 cm off stops pulling the pose, clean keypoin
   CAPTURE(seed);
   std::mt19937 rng(seed);
   const model m = builtin_full_body_model({1.75, 0.0});
-  const ik_solver s(m, all_markers_task_set(m), model_marker_names(m));
+  const ik_solver s(m, all_markers_task_set(m), mbk::test::marker_names(m));
   VecX<double> q_true = m.default_coordinates();
   for (const char* c : {"hip_flexion_r", "hip_flexion_l", "knee_angle_r", "knee_angle_l", "lumbar_extension", "arm_flex_r",
                         "arm_flex_l", "elbow_flex_r", "elbow_flex_l"}) {
     const double sign = std::string(c).starts_with("knee") || std::string(c).starts_with("lumbar") ? -1.0 : 1.0;
     q_true[*m.find_coordinate(c)] = sign * mbk::test::uniform(rng, 0.0, 60.0) * M_PI / 180.0;
   }
-  const RowsX3<double> clean = model_markers_at(m, q_true);
+  const RowsX3<double> clean = mbk::test::markers_at(m, q_true);
   RowsX3<double> obs = clean;
   const index_t bad = std::uniform_int_distribution<index_t>(0, m.num_markers() - 1)(rng);
   CAPTURE(m.markers()[static_cast<std::size_t>(bad)].name);
@@ -302,7 +284,7 @@ TEST_CASE("Robust IK: a keypoint 30 cm off stops pulling the pose, clean keypoin
     w.p = s.parameters_from_coordinates(q_true);
     w.solved_once = true;
     (void)solve_frame(s, w, observed, o);
-    const RowsX3<double> fitted = model_markers_at(m, w.q);
+    const RowsX3<double> fitted = mbk::test::markers_at(m, w.q);
     double worst = 0;
     for (index_t k = 0; k < m.num_markers(); ++k)
       if (k != bad) worst = std::max(worst, (fitted.row(k) - clean.row(k)).norm());
@@ -327,9 +309,9 @@ TEST_CASE("observed_coordinates: a leg without its knee, ankle and foot keypoint
   // coordinates are not (RHip sits on the pelvis), the left leg's and the trunk's still are; a
   // marker with weight 0 counts as absent.
   const model m = builtin_full_body_model({1.75, 0.0});
-  const auto names = model_marker_names(m);
+  const auto names = mbk::test::marker_names(m);
   const ik_solver s(m, all_markers_task_set(m), names);
-  RowsX3<double> obs = model_markers_at(m, m.default_coordinates());
+  RowsX3<double> obs = mbk::test::markers_at(m, m.default_coordinates());
   const auto all = observed_coordinates(s, obs);
   for (const char* c : {"hip_flexion_r", "knee_angle_r", "ankle_angle_r", "hip_flexion_l", "lumbar_extension", "pelvis_tilt"})
     CHECK(all[static_cast<std::size_t>(*m.find_coordinate(c))]);
@@ -355,6 +337,6 @@ TEST_CASE("observed_coordinates: a leg without its knee, ankle and foot keypoint
   for (index_t k = 0; k < m.num_markers(); ++k)
     if (on_leg(k, "_l")) tasks.markers[static_cast<std::size_t>(k)].weight = 0;
   const ik_solver no_left(m, tasks, names);
-  CHECK_FALSE(observed_coordinates(no_left, model_markers_at(m, m.default_coordinates()))[static_cast<std::size_t>(*m.find_coordinate("knee_angle_l"))]);
+  CHECK_FALSE(observed_coordinates(no_left, mbk::test::markers_at(m, m.default_coordinates()))[static_cast<std::size_t>(*m.find_coordinate("knee_angle_l"))]);
   CHECK_THROWS_AS(observed_coordinates(s, RowsX3<double>(2, 3)), mbk::invalid_argument);
 }
