@@ -319,6 +319,13 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     for (mbk::index_t f = 0; f < t.frames(); ++f) w.row(f).tail(t.markers() - K).setConstant(keypoint_weights->row(f).mean());
     return w;
   };
+  // The motion (degrees) of coordinates q, on a time axis that starts where the ground truth's
+  // does (frame 0 at t = 0). kinematics/<trial>.mot is written once the kinematic stages are done.
+  const auto set_motion = [&](const mbk::MatXRowMajor<double>& q) {
+    std::vector<double> times(std::size_t(q.rows()));
+    for (std::size_t i = 0; i < times.size(); ++i) times[i] = double(i) / cfg.frame_rate;
+    motion = mbk::kinematics::motion_to_storage(*model, times, q);
+  };
   const auto solve_ik = [&] {
     const mbk::kinematics::ik_solver solver(*model, ik_tasks(*model, cfg, augmented), filtered.marker_names());
     mbk::kinematics::ik_options io;
@@ -328,11 +335,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     ik_motion = mbk::kinematics::solve_trajectory(solver, filtered, 0, filtered.frames() - 1, io, {}, {},
                                                   ik_weights ? &*ik_weights : nullptr);
     const auto& traj = ik_motion;
-    // The motion's time axis starts where the ground truth's does (frame 0 at t = 0).
-    std::vector<double> times(traj.times.size());
-    for (std::size_t i = 0; i < times.size(); ++i) times[i] = double(i) / cfg.frame_rate;
-    motion = mbk::kinematics::motion_to_storage(*model, times, traj.coordinates);
-    mbk::io::write_storage(project / "kinematics" / (trial + ".mot"), motion);
+    set_motion(traj.coordinates);
     double rms = 0;
     long n = 0;
     for (const auto& r : traj.reports)
@@ -416,10 +419,7 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
       notes.push_back("pelvis: no frame's silhouettes gave a tilt; the tilt is the IK priors'");
       return std::string("no frame measured (the tilt stays the IK priors')");
     }
-    std::vector<double> times(std::size_t(r.coordinates.rows()));
-    for (std::size_t i = 0; i < times.size(); ++i) times[i] = double(i) / cfg.frame_rate;
-    motion = mbk::kinematics::motion_to_storage(*model, times, r.coordinates);
-    mbk::io::write_storage(project / "kinematics" / (trial + ".mot"), motion);
+    set_motion(r.coordinates);
     double mean = 0, lo = INFINITY, hi = -INFINITY;
     for (const double d : r.offset_deg)
       if (std::isfinite(d)) {
@@ -456,7 +456,6 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
         ++missing;
       }
     }
-    if (missing) mbk::io::write_storage(project / "kinematics" / (trial + ".mot"), motion);
     return std::to_string(missing) + " coordinate samples without a tracked keypoint below their joint set missing";
   });
   log.run("smoothing", [&] {
@@ -466,9 +465,9 @@ run_result run_pipeline(const fs::path& project, const mbk::pipeline::config& cf
     ro.min_hz = cfg.min_cutoff_hz;
     ro.max_hz = std::min(cfg.max_cutoff_hz, 0.45 * cfg.frame_rate);
     const std::string chosen = mbk::pipeline::smooth_each_coordinate(motion, cfg.frame_rate, ro);
-    mbk::io::write_storage(project / "kinematics" / (trial + ".mot"), motion);
     return "each coordinate at its least-risk cut-off: " + chosen;
   });
+  mbk::io::write_storage(project / "kinematics" / (trial + ".mot"), motion);
   std::optional<mbk::pipeline::kinetics_result> loads;
   log.run("kinetics", [&] {
     if (!cfg.kinetics) return std::string("skipped (kinetics.enabled = false)");

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mbk/core/storage.hpp"
+#include "mbk/interp/series.hpp"
 #include "mbk/kinematics/builtin_model.hpp"
 #include "mbk/kinematics/motion.hpp"
 #include "mbk/kinetics/builtin_inertia.hpp"
@@ -39,26 +40,10 @@ struct kinetics_result {
 /// frames (held constant beyond the first / last solved frame); returns how many were filled.
 /// Throws invalid_argument when fewer than 4 frames are solved.
 inline index_t interpolate_unsolved_frames(std::span<const double> t, MatXRowMajor<double>& q) {
-  std::vector<index_t> solved;
-  for (index_t r = 0; r < q.rows(); ++r)
-    if (q.row(r).allFinite()) solved.push_back(r);
-  MBK_EXPECTS(solved.size() >= 4, "IK frames solved", solved.size(), "expected at least 4 to differentiate");
-  index_t filled = 0;
-  std::size_t k = 0;
-  for (index_t r = 0; r < q.rows(); ++r) {
-    while (k + 1 < solved.size() && solved[k + 1] <= r) ++k;
-    if (solved[k] == r) continue;
-    ++filled;
-    const index_t a = solved[k], b = k + 1 < solved.size() ? solved[k + 1] : solved[k];
-    if (r < a || a == b) {
-      q.row(r) = q.row(r < a ? a : b);
-      continue;
-    }
-    const double w = (t[static_cast<std::size_t>(r)] - t[static_cast<std::size_t>(a)]) /
-                     (t[static_cast<std::size_t>(b)] - t[static_cast<std::size_t>(a)]);
-    q.row(r) = (1 - w) * q.row(a) + w * q.row(b);
-  }
-  return filled;
+  index_t solved = 0;
+  for (index_t r = 0; r < q.rows(); ++r) solved += q.row(r).allFinite() ? 1 : 0;
+  MBK_EXPECTS(solved >= 4, "IK frames solved", solved, "expected at least 4 to differentiate");
+  return fill_incomplete_rows_linearly(t, q);
 }
 
 /// The stage (see the file comment) on `motion` (the IK result of `scaled`, degrees).

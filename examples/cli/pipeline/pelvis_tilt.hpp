@@ -47,6 +47,7 @@
 #include "mbk/body/silhouette_outline.hpp"
 #include "mbk/camera/camera_set.hpp"
 #include "mbk/core/error.hpp"
+#include "mbk/core/frames.hpp"
 #include "mbk/core/length_units.hpp"
 #include "mbk/core/marker_trajectory.hpp"
 #include "mbk/io/mask_trial.hpp"
@@ -56,6 +57,7 @@
 #include "mbk/filter/residual_analysis.hpp"
 #include "mbk/kinematics/inverse_kinematics.hpp"
 #include "mbk/render/distance_transform.hpp"
+#include "mbk/interp/series.hpp"
 #include "mbk/render/mask_crop.hpp"
 
 namespace mbk::pipeline {
@@ -139,7 +141,8 @@ template <class F>
   kinematics::kinematics_workspace<double> kws(km);
   const double unit = metres_per_length_unit(markers.units());
   const double deg = std::numbers::pi / 180.0;
-  MBK_EXPECTS(km.find_body("pelvis").has_value(), "kinematic model", "pelvis", "expected a pelvis body");
+  const auto pelvis_body = km.find_body("pelvis");
+  MBK_EXPECTS(pelvis_body.has_value(), "kinematic model", "pelvis", "expected a pelvis body");
 
   // The coordinates with the tilt held at q_f's + d, from q_f.
   const auto solve_held = [&](index_t f, double d_deg) -> bool {
@@ -153,8 +156,7 @@ template <class F>
     return rep.status == kinematics::ik_status::ok || rep.status == kinematics::ik_status::not_converged;
   };
 
-  Mat3<double> W;  // OpenSim (y up) -> calibration world (z up): core/frames.hpp's zup_from_yup
-  W << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+  const Mat3<double> W = zup_from_yup_rotation();  // OpenSim (y up) -> calibration world (z up)
   body::body_workspace<double> bws(body);
   body::body_parameters<double> bp(body);
   bp.beta = beta;
@@ -192,7 +194,7 @@ template <class F>
     if (!q.row(f).allFinite()) continue;
     std::vector<render::cropped_view<Camera>> crops;
     kinematics::forward_kinematics(km, kws, VecX<double>(q.row(f).transpose()));
-    const auto& pelvis_pose = kws.body_pose[static_cast<std::size_t>(*km.find_body("pelvis"))];
+    const auto& pelvis_pose = kws.body_pose[static_cast<std::size_t>(*pelvis_body)];
     const Vec3<double> lateral = W * pelvis_pose.R.col(2), centre = W * pelvis_pose.p;
     const auto sees_tilt = [&](index_t c) {
       const Vec3<double> sight = (centre - cams[static_cast<std::size_t>(c)].position()).normalized();
@@ -253,21 +255,16 @@ template <class F>
       (void)sosfiltfilt_segments_in_place(butter_sos<double>(ro.order / 2, res.tilt_cutoff_hz, filter_band::lowpass, rate), measured);
     }
   }
-  std::vector<std::pair<index_t, double>> known;  // (frame, tilt in degrees)
-  for (std::size_t i = 0; i < res.frames.size(); ++i)
-    if (std::isfinite(measured(static_cast<index_t>(i), 0))) known.emplace_back(res.frames[i], measured(static_cast<index_t>(i), 0));
+  MatXRowMajor<double> tilt_deg = MatXRowMajor<double>::Constant(frames, 1, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t i = 0; i < res.frames.size(); ++i) tilt_deg(res.frames[i], 0) = measured(static_cast<index_t>(i), 0);
   res.applied_deg.assign(static_cast<std::size_t>(frames), 0.0);
-  if (known.empty()) return res;
-  std::size_t k = 0;
+  std::vector<double> frame_index(static_cast<std::size_t>(frames));
+  for (index_t f = 0; f < frames; ++f) frame_index[static_cast<std::size_t>(f)] = static_cast<double>(f);
+  if (!tilt_deg.array().isFinite().any()) return res;  // no frame measured
+  (void)fill_incomplete_rows_linearly(std::span<const double>(frame_index), tilt_deg);
   for (index_t f = 0; f < frames; ++f) {
     if (!q.row(f).allFinite()) continue;
-    while (k + 1 < known.size() && known[k + 1].first <= f) ++k;
-    double t = known[k].second;
-    if (f > known[k].first && k + 1 < known.size()) {
-      const double u = double(f - known[k].first) / double(known[k + 1].first - known[k].first);
-      t = (1 - u) * known[k].second + u * known[k + 1].second;
-    }
-    const double d = t - q(f, *tilt) / deg;
+    const double d = tilt_deg(f, 0) - q(f, *tilt) / deg;
     res.applied_deg[static_cast<std::size_t>(f)] = d;
     if (solve_held(f, d)) res.coordinates.row(f) = w.q.transpose();
   }

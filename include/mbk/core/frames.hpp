@@ -25,4 +25,13 @@ template <class T>
   return Vec3<T>(p.z(), p.x(), p.y());
 }
 
+/// The rotation matrix of zup_from_yup (columns: OpenSim's x, y, z axes in the calibration world),
+/// for rotating frames rather than points.
+template <class T = double>
+[[nodiscard]] Mat3<T> zup_from_yup_rotation() {
+  Mat3<T> W;
+  W << T(0), T(0), T(1), T(1), T(0), T(0), T(0), T(1), T(0);
+  return W;
+}
+
 }  // namespace mbk

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <concepts>
+#include <span>
 #include <type_traits>
 #include <vector>
 
@@ -72,6 +73,33 @@ template <class Pred>
 template <RealScalar T>
 [[nodiscard]] constexpr bool is_present_sample(T x, bool zeros_missing) noexcept {
   return is_present(x) && !(zeros_missing && x == T(0));
+}
+
+/// Rows of q (frames x channels, t their times) with a non-finite value, filled by linear
+/// interpolation between the nearest complete rows, held constant beyond the first and last;
+/// returns how many rows were filled (none when no row is complete).
+template <class M>
+index_t fill_incomplete_rows_linearly(std::span<const double> t, M& q) {
+  std::vector<index_t> complete;
+  for (index_t r = 0; r < q.rows(); ++r)
+    if (q.row(r).allFinite()) complete.push_back(r);
+  if (complete.empty()) return 0;
+  index_t filled = 0;
+  std::size_t k = 0;
+  for (index_t r = 0; r < q.rows(); ++r) {
+    while (k + 1 < complete.size() && complete[k + 1] <= r) ++k;
+    if (complete[k] == r) continue;
+    ++filled;
+    const index_t a = complete[k], b = k + 1 < complete.size() ? complete[k + 1] : complete[k];
+    if (r < a || a == b) {
+      q.row(r) = q.row(r < a ? a : b);
+      continue;
+    }
+    const double w = (t[static_cast<std::size_t>(r)] - t[static_cast<std::size_t>(a)]) /
+                     (t[static_cast<std::size_t>(b)] - t[static_cast<std::size_t>(a)]);
+    q.row(r) = (1 - w) * q.row(a) + w * q.row(b);
+  }
+  return filled;
 }
 
 }  // namespace mbk

@@ -396,10 +396,14 @@ struct eigen_lm_minimiser {
   }
 };
 
-/// Solves one frame. `observations` has one row per observed marker (ik_solver's
-/// observed_markers order), in metres, NaN rows missing. Starts from w.p (the previous
-/// solution) and leaves the solution in w.p and w.q.
 namespace detail {
+/// Model marker position minus its observation for marker term t, at the pose in w.kin (m).
+inline Vec3<double> marker_error(const ik_solver& s, const ik_workspace& w, const ik_solver::marker_term& t) {
+  const marker& mk = s.model().markers()[static_cast<std::size_t>(t.marker)];
+  return station_position(w.kin, mk.body, mk.location) - w.observations.row(t.observation).transpose();
+}
+
+/// One plain (non-robust) solve of solve_frame.
 template <class Minimiser>
 ik_frame_report solve_frame_once(const ik_solver& s, ik_workspace& w, const Eigen::Ref<const RowsX3<double>>& observations,
                                  const ik_options& options, const Minimiser& minimise) {
@@ -461,9 +465,7 @@ ik_frame_report solve_frame_once(const ik_solver& s, ik_workspace& w, const Eige
   const auto& terms = s.marker_terms();
   for (std::size_t i = 0; i < terms.size(); ++i) {
     if (w.scale[i] == 0.0) continue;
-    const marker& mk = s.model().markers()[static_cast<std::size_t>(terms[i].marker)];
-    const double e2 = (station_position(w.kin, mk.body, mk.location) - w.observations.row(terms[i].observation).transpose())
-                          .squaredNorm();
+    const double e2 = marker_error(s, w, terms[i]).squaredNorm();
     rep.total_squared_error += e2;
     if (std::sqrt(e2) >= rep.max_error) {
       rep.max_error = std::sqrt(e2);
@@ -475,6 +477,11 @@ ik_frame_report solve_frame_once(const ik_solver& s, ik_workspace& w, const Eige
 }
 }  // namespace detail
 
+/// Solves one frame. `observations` has one row per observed marker (ik_solver's
+/// observed_markers order), in metres, NaN rows missing. Starts from w.p (the previous
+/// solution) and leaves the solution in w.p and w.q.
+/// With options.robust_scale > 0, re-solved robust_iterations times with Cauchy-reweighted markers
+/// (see ik_options); w.observation_weights is left as it was.
 template <class Minimiser = eigen_lm_minimiser>
 ik_frame_report solve_frame(const ik_solver& s, ik_workspace& w, const Eigen::Ref<const RowsX3<double>>& observations,
                             const ik_options& options = {}, const Minimiser& minimise = {}) {
@@ -488,15 +495,13 @@ ik_frame_report solve_frame(const ik_solver& s, ik_workspace& w, const Eigen::Re
   // 1 / (1 + (e / c)^2) of its distance e at the previous solution (c = robust_scale), so that a
   // marker far off the others' fit (a mis-triangulated keypoint) stops pulling the pose.
   const VecX<double> own = w.observation_weights;
-  VecX<double> factors = own.size() ? own : VecX<double>::Ones(s.num_observations());
-  const auto& terms = s.marker_terms();
+  const VecX<double> base = own.size() ? own : VecX<double>::Ones(s.num_observations());
+  VecX<double> factors = base;
   for (int it = 0; it < options.robust_iterations; ++it) {
-    for (const auto& t : terms) {
-      const auto o = w.observations.row(t.observation);
-      if (!o.allFinite()) continue;
-      const marker& mk = s.model().markers()[static_cast<std::size_t>(t.marker)];
-      const double e = (station_position(w.kin, mk.body, mk.location) - o.transpose()).norm() / options.robust_scale;
-      factors[t.observation] = (own.size() ? own[t.observation] : 1.0) / (1.0 + e * e);
+    for (const auto& t : s.marker_terms()) {
+      if (!w.observations.row(t.observation).allFinite()) continue;
+      const double e = detail::marker_error(s, w, t).norm() / options.robust_scale;
+      factors[t.observation] = base[t.observation] / (1.0 + e * e);
     }
     w.observation_weights = factors;
     rep = detail::solve_frame_once(s, w, observations, options, minimise);

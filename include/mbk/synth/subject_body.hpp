@@ -16,6 +16,7 @@
 #include "mbk/body/forward.hpp"
 #include "mbk/body/kinematic_pose.hpp"
 #include "mbk/core/eigen_types.hpp"
+#include "mbk/core/frames.hpp"
 #include "mbk/core/error.hpp"
 #include "mbk/kinematics/forward_kinematics.hpp"
 #include "mbk/synth/subject.hpp"
@@ -47,9 +48,7 @@ class subject_body {
   void pose(const subject_motion& sm, index_t f, RowsX3<double>& vertices) {
     if (!kws_) kws_.emplace(sm.model);
     kinematics::forward_kinematics(sm.model, *kws_, VecX<double>(sm.q.row(f).transpose()));
-    Mat3<double> W;  // OpenSim (y up) -> world (z up): core/frames.hpp's zup_from_yup
-    W << 0, 0, 1, 1, 0, 0, 0, 1, 0;
-    const auto p = body::pose_from_kinematics(model_, beta_, sm.model, *kws_, W);
+    const auto p = body::pose_from_kinematics(model_, beta_, sm.model, *kws_, zup_from_yup_rotation());
     params_.theta = p.theta;
     params_.translation = p.translation;
     vertices.resize(model_.vertices(), 3);
